@@ -438,7 +438,9 @@ impl BarrettFingers {
                 for k in 0..3 {
                     let (jp, jd) = (layout.proximal[k] as usize, layout.distal[k] as usize);
                     let f = &mut self.fingers[k];
-                    let stalled = |effort: f32, rate: f32, cap: f32| effort >= d.stall_fraction * cap && rate.abs() < d.stall_speed;
+                    // at its cap and not advancing; a link pushed back open counts too (the
+                    // worm drive does not backdrive: once pushed, it is held where it is)
+                    let stalled = |effort: f32, rate: f32, cap: f32| effort >= d.stall_fraction * cap && rate < d.stall_speed;
 
                     // the proximal link: breakaway (stalled at its cap) or its limit
                     if f.proximal_hold.is_none() {

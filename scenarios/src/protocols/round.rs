@@ -33,7 +33,7 @@ pub struct RoundOutcome {
 fn opening_for(env: &HandEnvelope, plan: &GraspPlan) -> Opening {
     match env.hand {
         "softhand2" => Opening::Full,
-        _ => Opening::Aperture(plan.opening),
+        _ => Opening::Aperture(plan.opening + env.aperture_offset),
     }
 }
 
@@ -49,14 +49,16 @@ pub fn opo_round(
 ) -> Result<RoundOutcome, Interrupt> {
     let t0 = world.time();
     let target = plan.position;
+    // the TCP's yaw that lays the hand's closing axis along the plan's
+    let yaw = plan.yaw - env.closing_yaw;
     let above = target + Vec3::new(0.0, 0.0, APPROACH_CLEARANCE + 0.02);
 
     // approach: over the grasp, open, descend
     world.phase = Phase::Approach;
     world.hand.open(opening_for(env, plan)).map_err(|e| Interrupt::Diverged(e.0))?;
-    world.move_tcp(above, plan.yaw)?;
+    world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-    world.move_tcp(target, plan.yaw)?;
+    world.move_tcp(target, yaw)?;
     let t1 = world.time();
 
     // grasp (and re-grasp)
@@ -65,7 +67,7 @@ pub fn opo_round(
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     if plan.regrasp {
         // open slightly and close again: loose extras fall away
-        world.hand.open(Opening::Aperture(plan.opening * 0.8)).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.open(Opening::Aperture((plan.opening + env.aperture_offset) * 0.8)).map_err(|e| Interrupt::Diverged(e.0))?;
         world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
         world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
         world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
@@ -75,7 +77,7 @@ pub fn opo_round(
     // lift
     world.phase = Phase::Lift;
     let lift = Vec3::new(target.x, target.y, rim + LIFT_ABOVE_RIM);
-    world.move_tcp(lift, plan.yaw)?;
+    world.move_tcp(lift, yaw)?;
     let t3 = world.time();
 
     // hold, then count

@@ -49,43 +49,95 @@ pub struct Observation {
 }
 
 /// The closing volume of a hand, as a planner needs it: a box below the TCP that the fingers
-/// sweep while closing along the TCP's x axis.
+/// sweep while closing along the hand's closing axis, and the footprint of the open hand that
+/// must stay clear of the bin's walls.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct HandEnvelope {
     pub hand: &'static str,
-    /// widest opening across the closing axis [m]
+    /// widest opening across the closing axis (between the fingers' inner faces) [m]
     pub max_opening: f32,
     /// half the width of the swept volume across the closing axis [m]
     pub half_width: f32,
-    /// how far below the TCP the fingers reach when open [m]
+    /// how far below the TCP the open fingers reach (their lowest point) [m]
     pub reach_below: f32,
+    /// how far below the TCP the fingers first touch an object they close on [m]
+    pub contact_below: f32,
+    /// how far the open hand reaches along the closing axis past half the opening, each side
+    /// (the fingers' own thickness and, for the Barrett hand, its links' elbows) [m]
+    pub outer_reach: f32,
+    /// how far the underside of the open fingers rises over `outer_reach`, from the fingertips
+    /// out (Barrett: the distal links slope up to their elbows; Robotiq: flat pads) [m]
+    pub outer_rise: f32,
+    /// half the width of the open hand across the closing axis, for wall clearance [m]
+    pub outer_half_width: f32,
+    /// added to a plan's opening (between the fingers' inner faces) to get the opening the
+    /// hand is commanded to (Barrett: between the fingertips' centre lines) [m]
+    pub aperture_offset: f32,
+    /// the yaw of the closing axis in the TCP frame [rad] (Robotiq: the TCP's x; Barrett and
+    /// SoftHand-2: its y, finger 3 or the thumb at -y against the others)
+    pub closing_yaw: f32,
     /// the grip force a plan asks for [N]
     pub grip_force: f32,
     /// whether the hand re-grasps to shed extra objects (Barrett)
     pub can_regrasp: bool,
 }
 
-/// The closing volume of each model. The Barrett hand with its spread at 0 closes two fingers
-/// against the third like a wide parallel gripper; the SoftHand-2 sweeps its palm's footprint.
+/// The closing volume of each model, from its parameters where they say it.
 pub fn envelope(hand: &HandParams) -> HandEnvelope {
+    use std::f32::consts::FRAC_PI_2;
     match hand {
         HandParams::Robotiq2f85(p) => HandEnvelope {
             hand: "robotiq_2f85",
             max_opening: p.geometry.stroke,
             half_width: p.geometry.pad_half_width,
             reach_below: p.geometry.pad_half_length,
+            contact_below: 0.0,
+            outer_reach: 2.0 * p.geometry.pad_half_thickness,
+            outer_rise: 0.0,
+            outer_half_width: p.geometry.pad_half_width,
+            aperture_offset: 0.0,
+            closing_yaw: 0.0,
             grip_force: p.drive.grip_force,
             can_regrasp: false,
         },
-        // [assumption] until the Barrett and SoftHand parameters expose their envelopes:
-        // Barrett fingertips 0.07 + 0.05 m from knuckles 0.025 m off the palm axis; a finger
-        // about 0.025 m wide; SoftHand-2 palm about 0.09 x 0.08 m with 0.09 m fingers
-        HandParams::BarrettBh8(_) => {
-            HandEnvelope { hand: "barrett_bh8", max_opening: 0.16, half_width: 0.025, reach_below: 0.03, grip_force: 15.0, can_regrasp: true }
+        // With the spread at 0, fingers 1 and 2 close side by side against finger 3 like a wide
+        // parallel gripper across the TCP's y. Open to a 60 mm aperture the fingertips hang
+        // 16 mm below the TCP (`BarrettParams::tip_at`) and the proximal links' far ends 74 mm
+        // out from the palm axis, 17 mm above the TCP; the fingertips touch an object about 11 mm
+        // below the TCP.
+        HandParams::BarrettBh8(p) => {
+            let g = &p.geometry;
+            HandEnvelope {
+                hand: "barrett_bh8",
+                max_opening: p.aperture(0.0).min(0.16) - 2.0 * g.link_half_thickness,
+                half_width: g.knuckle_offset,
+                reach_below: 0.016 + g.link_half_thickness + 0.004,
+                contact_below: 0.011,
+                outer_reach: 0.045 + g.link_half_thickness,
+                outer_rise: 0.033,
+                outer_half_width: g.knuckle_offset + g.link_half_width,
+                aperture_offset: 2.0 * g.link_half_thickness,
+                closing_yaw: FRAC_PI_2,
+                grip_force: p.drive.fingertip_force,
+                can_regrasp: true,
+            }
         }
-        HandParams::SoftHand2(_) => {
-            HandEnvelope { hand: "softhand2", max_opening: 0.12, half_width: 0.045, reach_below: 0.03, grip_force: 62.0, can_regrasp: false }
-        }
+        // [assumption] the SoftHand-2 closes the thumb (at the palm's -y) against the fingers
+        // (+y) across a footprint of its palm, about 0.09 x 0.1 m
+        HandParams::SoftHand2(p) => HandEnvelope {
+            hand: "softhand2",
+            max_opening: 0.12,
+            half_width: p.palm.half_extents[0],
+            reach_below: 0.03,
+            contact_below: 0.0,
+            outer_reach: 0.03,
+            outer_rise: 0.0,
+            outer_half_width: p.palm.half_extents[0] + 0.01,
+            aperture_offset: 0.0,
+            closing_yaw: FRAC_PI_2,
+            grip_force: p.drive.grasp_force,
+            can_regrasp: false,
+        },
     }
 }
 

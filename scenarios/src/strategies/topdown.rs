@@ -53,15 +53,13 @@ fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening
         .count() as u32
 }
 
-/// half the thickness of a finger along the closing axis, for wall clearance [m]
-const FINGER_HALF_THICKNESS: f32 = 0.01;
-
 /// How far the open fingers at (centre, yaw, opening) reach past the bin's inner floor, in x
 /// and y: negative past the low wall, positive past the high one, zero when clear [m].
-fn wall_overshoot(obs: &Observation, centre: Vec2, yaw: f32, opening: f32, half_width: f32) -> Vec2 {
+fn wall_overshoot(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32, opening: f32) -> Vec2 {
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let across = Vec2::new(-axis.y, axis.x);
-    let reach = 0.5 * opening + FINGER_HALF_THICKNESS;
+    let reach = 0.5 * opening + hand.outer_reach;
+    let half_width = hand.outer_half_width;
     let corners =
         [axis * reach + across * half_width, axis * reach - across * half_width, -axis * reach + across * half_width, -axis * reach - across * half_width];
     let (mut low, mut high) = (Vec2::ZERO, Vec2::ZERO);
@@ -74,12 +72,37 @@ fn wall_overshoot(obs: &Observation, centre: Vec2, yaw: f32, opening: f32, half_
 }
 
 /// Whether the open fingers at (centre, yaw, opening) stay inside the bin's inner floor.
-fn clear_of_walls(obs: &Observation, centre: Vec2, yaw: f32, opening: f32, half_width: f32) -> bool {
-    wall_overshoot(obs, centre, yaw, opening, half_width) == Vec2::ZERO
+fn clear_of_walls(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32, opening: f32) -> bool {
+    wall_overshoot(obs, hand, centre, yaw, opening) == Vec2::ZERO
 }
 
-/// A grasp centred on `set`, or none when it does not fit the hand.
-fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Option<(GraspPlan, f32)> {
+/// How many objects outside the closing box stand under the open fingers at (centre, yaw,
+/// opening), TCP at `centre`: the fingers would land on them while descending. The fingers'
+/// underside rises linearly by `outer_rise` over `outer_reach` from the fingertips out.
+fn under_fingers(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> u32 {
+    let axis = Vec2::new(yaw.cos(), yaw.sin());
+    let across = Vec2::new(-axis.y, axis.x);
+    let lowest = centre.z - hand.reach_below;
+    let inner = 0.5 * opening;
+    obs.objects
+        .iter()
+        .filter(|o| {
+            let d = (o.position - centre).truncate();
+            let r_along = (o.half_extents.x * axis.x).abs() + (o.half_extents.y * axis.y).abs();
+            let r_across = (o.half_extents.x * across.x).abs() + (o.half_extents.y * across.y).abs();
+            let along = d.dot(axis).abs();
+            let near = (along - r_along).max(inner);
+            let in_zone = along > inner && near < inner + hand.outer_reach;
+            let side = d.dot(across).abs() < hand.outer_half_width + r_across;
+            let underside = lowest + hand.outer_rise * (near - inner) / hand.outer_reach;
+            in_zone && side && o.top() > underside
+        })
+        .count() as u32
+}
+
+/// A grasp centred on `set`, or none when it does not fit the hand; `turn` turns the closing
+/// axis from the set's principal direction [rad].
+fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, turn: f32) -> Option<(GraspPlan, f32)> {
     let n = set.len() as f32;
     let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / n;
     // principal direction of the set in the plane (for one object: its longer side)
@@ -100,9 +123,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         }
         0.5 * (2.0 * sxy).atan2(sxx - syy)
     };
-    // a single object near a wall is better taken across the other way
-    let yaw =
-        if set.len() == 1 && !clear_of_walls(obs, centre2, yaw, hand.max_opening.min(0.07), hand.half_width) { yaw + std::f32::consts::FRAC_PI_2 } else { yaw };
+    let yaw = yaw + turn;
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     // extent along the closing axis, objects' own size included
     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
@@ -117,20 +138,21 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     let opening = (span + 2.0 * CLEARANCE).min(hand.max_opening);
     // fingers that would strike a wall: move the grasp away from it, by at most the slack
     // the opening leaves around the set (then the set still fits between the fingers)
-    let overshoot = wall_overshoot(obs, centre2, yaw, opening, hand.half_width);
+    let overshoot = wall_overshoot(obs, hand, centre2, yaw, opening);
     let slack = (0.5 * (opening - span)).max(0.0);
     centre2 -= overshoot.clamp(Vec2::splat(-slack), Vec2::splat(slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
-    // grasp a little above the mean centre height, so the fingertips stop short of the layer
+    // touch a little above the mean centre height, so the fingertips stop short of the layer
     // below, and never lower than the fingertips allow above the floor
-    let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / n;
+    let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / n + hand.contact_below;
     let z = z.max(hand.reach_below + 0.004);
     let position = Vec3::new(centre2.x, centre2.y, z);
     let predicted = swept(obs, hand, position, yaw, opening);
-    let walls_ok = clear_of_walls(obs, centre2, yaw, opening, hand.half_width);
+    let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
+    let fingers_clear = under_fingers(obs, hand, position, yaw, opening) == 0;
     let plan = GraspPlan {
-        feasible: predicted == p && !too_wide && walls_ok,
+        feasible: predicted == p && !too_wide && walls_ok && fingers_clear,
         predicted,
         position,
         yaw,
@@ -141,8 +163,14 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     Some((plan, span))
 }
 
-fn plan_walls_ok(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> bool {
-    clear_of_walls(obs, plan.position.truncate(), plan.yaw, plan.opening, hand.half_width)
+/// How a plan ranks among candidates, best highest: feasible, then clear of the walls, then
+/// with nothing under its fingers.
+fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> (bool, bool, bool) {
+    (
+        plan.feasible,
+        clear_of_walls(obs, hand, plan.position.truncate(), plan.yaw, plan.opening),
+        under_fingers(obs, hand, plan.position, plan.yaw, plan.opening) == 0,
+    )
 }
 
 /// The best plan over seeds: feasible first, then clear of the walls, then the tightest span.
@@ -162,13 +190,14 @@ fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan
             continue;
         }
         let set: Vec<&ObservedObject> = std::iter::once(seed).chain(others.into_iter().take(p as usize - 1)).map(|i| &obs.objects[i]).collect();
-        if let Some((plan, span)) = grasp_of(obs, hand, &set, p) {
+        // the set's principal direction, and across it
+        for turn in [0.0, std::f32::consts::FRAC_PI_2] {
+            let Some((plan, span)) = grasp_of(obs, hand, &set, p, turn) else { continue };
             let better = match &best {
                 None => true,
-                // feasible first, then clear of the walls, then the tightest
+                // then the tightest
                 Some((b, bspan)) => {
-                    let rank = |p: &GraspPlan, walls: bool| (p.feasible, walls);
-                    let (mine, theirs) = (rank(&plan, plan_walls_ok(obs, hand, &plan)), rank(b, plan_walls_ok(obs, hand, b)));
+                    let (mine, theirs) = (rank(obs, hand, &plan), rank(obs, hand, b));
                     mine > theirs || (mine == theirs && span < *bspan)
                 }
             };

@@ -1,0 +1,129 @@
+//! Probes single-object grasps on surface scenes with a hand-set TCP height, yaw offset and
+//! Barrett spread: `grasp_probe HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`
+//! (DZ: the TCP's height above the object's centre [m]).
+use scenarios::protocols::{opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
+use scenarios::rng::Rng;
+use scenarios::strategies::{envelope, observe, ObservationNoise, SinglePick, Strategy};
+use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let arg = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
+    let hand_name = arg(1, "barrett_bh8");
+    let object = arg(2, "cube_m_s");
+    let dz: f32 = arg(3, "0.0").parse().unwrap();
+    let yaw_offset: f32 = arg(4, "0.0").parse().unwrap();
+    let spread: f32 = arg(5, "0.0").parse().unwrap();
+    let trials: u32 = arg(6, "10").parse().unwrap();
+    let ctx = TrialContext::new();
+    let hand = scenarios::hands::HandParams::builtin(&hand_name).unwrap();
+    let env = envelope(&hand);
+    let mut ok = 0;
+    for trial in 0..trials {
+        let spec = TrialSpec {
+            trial_id: trial as u64,
+            cell: CellKey { protocol: Protocol::Opo, hand: hand_name.clone(), object: object.clone(), scenario: Scenario::Surface, target: 1 },
+            trial,
+            seed: 1000 + trial as u64,
+            scene_seed: scene_seed(7, &object, Scenario::Surface, trial),
+            overrides: vec![],
+        };
+        let mut settings = TrialSettings::default();
+        settings.n_objects = std::env::var("N").map(|n| n.parse().unwrap()).unwrap_or(0);
+        let scene = ctx.scene(&spec, &settings).unwrap();
+        let model = scenarios::protocols::TrialModel::build(&scene, &hand).unwrap();
+        let mut ws = engine::Workspace::new();
+        let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
+        let mut rng = Rng::new(spec.seed);
+        let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
+        let Some(mut plan) = SinglePick.plan(&obs, &env, 1) else { continue };
+        let nearest = obs
+            .objects
+            .iter()
+            .min_by(|a, b| (a.position - plan.position).truncate().length().total_cmp(&(b.position - plan.position).truncate().length()))
+            .unwrap();
+        if dz != 0.0 {
+            plan.position.z = nearest.position.z + dz;
+        }
+        plan.yaw += yaw_offset;
+        if let (Ok(ox), Ok(oy)) = (std::env::var("OFFX"), std::env::var("OFFY")) {
+            // the object's place in the TCP frame
+            let off = glam::Vec2::new(ox.parse().unwrap(), oy.parse().unwrap());
+            let tcp_yaw = plan.yaw - env.closing_yaw;
+            let (c, s) = (tcp_yaw.cos(), tcp_yaw.sin());
+            let world = glam::Vec2::new(c * off.x - s * off.y, s * off.x + c * off.y);
+            plan.position.x = nearest.position.x - world.x;
+            plan.position.y = nearest.position.y - world.y;
+        }
+        if let Ok(o) = std::env::var("OPENING") {
+            plan.opening = o.parse().unwrap();
+        }
+        if spread != 0.0 {
+            world.hand.set_spread(spread).unwrap();
+        }
+        let rim = model.layout.source.wall_height;
+        if std::env::var("TRACE").is_ok() {
+            trace(&mut world, &env, &plan, nearest.position);
+            continue;
+        }
+        match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported) {
+            Ok(out) => {
+                ok += (out.record.q == 1) as u32;
+                println!(
+                    "trial {trial}: n {} feasible {} q {} tg {:.2} z {:.3} yaw {:.2} open {:.3}",
+                    obs.objects.len(),
+                    plan.feasible,
+                    out.record.q,
+                    out.record.t_grasp,
+                    plan.position.z,
+                    plan.yaw,
+                    plan.opening
+                );
+            }
+            Err(e) => println!("trial {trial}: {e:?}"),
+        }
+    }
+    println!("{hand_name} {object} dz {dz} yaw+{yaw_offset} spread {spread}: {ok}/{trials}");
+}
+
+fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan: &scenarios::strategies::GraspPlan, obj: engine::Vec3) {
+    use scenarios::hands::{Grip, Opening};
+    let target = plan.position;
+    let show = |w: &TrialWorld, label: &str| {
+        let objs = w.objects();
+        let near = objs
+            .iter()
+            .map(|&b| w.state.body_position(w.model(), b))
+            .min_by(|a, b| (*a - obj).truncate().length().total_cmp(&(*b - obj).truncate().length()))
+            .unwrap();
+        let joints: Vec<String> = w.hand.hand().joint_readings(&w.state).iter().map(|j| format!("{:.2}/{:.2}", j.position, j.effort)).collect();
+        println!("{label} t={:.2} obj {:.3},{:.3},{:.3} joints {}", w.time(), near.x, near.y, near.z, joints.join(" "));
+        for l in &w.hand.hand().links {
+            let i = l.body as usize;
+            let c = w.state.body_position(w.model(), l.body);
+            let h = w.model().body_shape[i].world_half_extents(w.state.body_rotation[i]);
+            let (lo, hi) = (c - h, c + h);
+            println!("   {} z {:.3}..{:.3} x {:.3}..{:.3} y {:.3}..{:.3}", l.name, lo.z, hi.z, lo.x, hi.x, lo.y, hi.y);
+        }
+    };
+    world
+        .hand
+        .open(match env.hand {
+            "softhand2" => Opening::Full,
+            _ => Opening::Aperture(plan.opening + env.aperture_offset),
+        })
+        .unwrap();
+    world.move_tcp(target + engine::Vec3::new(0.0, 0.0, 0.1), plan.yaw - env.closing_yaw).unwrap();
+    world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
+    show(world, "above");
+    world.move_tcp(target, plan.yaw - env.closing_yaw).unwrap();
+    show(world, "at grasp");
+    world.hand.close(Some(plan.force)).unwrap();
+    for _ in 0..10 {
+        let t = world.time();
+        world.run_until(t + 0.1).unwrap();
+        show(world, &format!("closing {:?}", world.hand.status().grip));
+    }
+    world.move_tcp(engine::Vec3::new(target.x, target.y, 0.2), plan.yaw - env.closing_yaw).unwrap();
+    show(world, "lifted");
+}
