@@ -58,6 +58,9 @@ fn main() {
         if let Ok(o) = std::env::var("OPENING") {
             plan.opening = o.parse().unwrap();
         }
+        if let Ok(v) = std::env::var("PRESHAPE") {
+            plan.preshape = v.parse().unwrap();
+        }
         if spread != 0.0 {
             world.hand.set_spread(spread).unwrap();
         }

@@ -152,7 +152,12 @@ impl TrialContext {
         };
         record.status = match outcome {
             Ok(status) => status,
-            Err(Interrupt::Diverged(_)) => TrialStatus::Diverged,
+            Err(Interrupt::Diverged(why)) => {
+                if std::env::var_os("MOG_DEBUG").is_some() {
+                    eprintln!("diverged: {why} in {:?} at t={:.3}", world.phase, world.time());
+                }
+                TrialStatus::Diverged
+            }
             Err(Interrupt::OutOfTime) => TrialStatus::RoundLimit,
         };
         record.sim_steps = world.steps;
@@ -176,6 +181,13 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
     TrialRecord::empty(spec.clone(), settings.counting.name().into(), "poses".into(), TrialStatus::Ok)
 }
 
+/// What the robot sees over the source (or target) bin before a round.
+fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
+    let layout = &world.shared.layout;
+    let bin = if from_target { &layout.target } else { &layout.source };
+    observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng)
+}
+
 /// Plans a round over the source (or target) bin.
 fn plan_round(
     world: &TrialWorld,
@@ -186,10 +198,7 @@ fn plan_round(
     settings: &TrialSettings,
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
-    let layout = &world.shared.layout;
-    let bin = if from_target { &layout.target } else { &layout.source };
-    let observation = observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng);
-    strategy.plan(&observation, env, p)
+    strategy.plan(&observe_bin(world, from_target, settings, rng), env, p)
 }
 
 fn run_opo(
@@ -256,9 +265,7 @@ fn run_transfers(
         } else {
             goal - delivered
         };
-        let p = remaining.min(max_p(env));
-        let strategy = strategies::default_for(env, p);
-        let Some(plan) = plan_round(world, strategy.as_ref(), env, p, returning, settings, rng) else {
+        let Some((p, plan)) = choose_round(world, env, remaining.min(max_p(env)), returning, settings, rng) else {
             record.q = delivered;
             record.lost = n - delivered - in_source;
             return Ok(TrialStatus::Infeasible);
@@ -279,6 +286,30 @@ fn run_transfers(
     record.lost = n.saturating_sub(delivered + in_source);
     record.success = if all { in_source == 0 } else { delivered == goal };
     Ok(if all && record.lost > 0 { TrialStatus::ObjectsLost } else { TrialStatus::Ok })
+}
+
+/// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the
+/// strategy judges feasible, else a single pick (its best plan, feasible or not). One
+/// observation serves every candidate p, as one camera shot would.
+fn choose_round(
+    world: &TrialWorld,
+    env: &strategies::HandEnvelope,
+    most: u32,
+    from_target: bool,
+    settings: &TrialSettings,
+    rng: &mut Rng,
+) -> Option<(u32, strategies::GraspPlan)> {
+    let observation = observe_bin(world, from_target, settings, rng);
+    let mut fallback = None;
+    for p in (1..=most.max(1)).rev() {
+        let plan = strategies::default_for(env, p).plan(&observation, env, p);
+        match plan {
+            Some(plan) if plan.feasible => return Some((p, plan)),
+            Some(plan) if p == 1 => fallback = Some((1, plan)),
+            _ => {}
+        }
+    }
+    fallback
 }
 
 /// The most objects a round aims for with this hand.

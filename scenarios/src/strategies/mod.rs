@@ -158,6 +158,8 @@ pub struct GraspPlan {
     pub force: f32,
     /// open slightly and close again before lifting, to shed extras
     pub regrasp: bool,
+    /// softhand2: the pre-shaping synergy in [-1, 1] the hand opens to before closing
+    pub preshape: f32,
 }
 
 /// The interface every planner implements.

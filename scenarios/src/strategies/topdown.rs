@@ -159,6 +159,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         opening,
         force: hand.grip_force,
         regrasp: hand.can_regrasp && p > 1,
+        preshape: 0.0,
     };
     Some((plan, span))
 }
@@ -228,8 +229,10 @@ impl Strategy for SinglePick {
         "sop"
     }
 
-    fn unsuitable(&self, _hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
-        None
+    fn unsuitable(&self, hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
+        // its top-down pick misses: the thumb opposes the index finger off the palm's centre
+        // and the fingers stall on the floor (grasp_probe shows it); its own strategy is to come
+        (hand.hand == "softhand2").then(|| "softhand2 has no single-object pick that holds yet (its cluster, push and drag strategy is not built)".to_string())
     }
 
     fn plan(&self, observation: &Observation, hand: &HandEnvelope, _p: u32) -> Option<GraspPlan> {
