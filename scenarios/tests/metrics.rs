@@ -1,6 +1,6 @@
 //! The metrics of SPEC section 3 against values worked out by hand.
 
-use scenarios::metrics::{self, cell_metrics, mean_t, wilson, SopCalibration, Z95};
+use scenarios::metrics::{self, cell_metrics, mean_t, objects_to_move, wilson, SopCalibration, TrialOutcome, Z95};
 use scenarios::trial::{CellKey, Protocol, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 fn cell(protocol: Protocol, target: u32) -> CellKey {
@@ -94,6 +94,16 @@ fn t_interval_of_one_to_five() {
 }
 
 #[test]
+fn k_is_the_objects_to_move() {
+    assert_eq!(objects_to_move(Protocol::Opo, 3, 30), 3);
+    assert_eq!(objects_to_move(Protocol::Apt, 5, 12), 5);
+    assert_eq!(objects_to_move(Protocol::Pta, 0, 12), 12);
+    // a trial's k does not depend on what it picked
+    let r = trial(&cell(Protocol::Apt, 5), 0, vec![round(3, 1, 6.0, 6.0)], false, true, TrialStatus::RoundLimit);
+    assert_eq!((r.q, TrialOutcome::of(&r).k()), (1, 5));
+}
+
+#[test]
 fn pa_osr_ar_of_an_opo_cell() {
     let c = cell(Protocol::Opo, 2);
     // q = 2, 2, 1, 3, 0: squared errors 0, 0, 1, 1, 4 -> PA = sqrt(6 / 5)
@@ -106,16 +116,17 @@ fn pa_osr_ar_of_an_opo_cell() {
     assert_eq!(m.osr.value, 0.4);
     assert_eq!(m.osr, wilson(2, 5, Z95));
     assert_eq!(m.ar.value, 0.8);
-    // CGPU_s over the cell: 5 rounds for 8 objects held
-    assert!(close(m.cgpu_s.value, 5.0 / 8.0, 1e-12));
+    // CGPU_s: one round per trial for k = p = 2 objects, whatever was held
+    assert!(close(m.cgpu_s.value, 0.5, 1e-12), "{:?}", m.cgpu_s);
     // no calibration: the timed forms are undefined
-    assert!(!m.cgpu.is_defined() && !m.cgpu_a.is_defined() && !m.cgpu_o.is_defined());
-    // with one, an OPO cell's timed forms all compare with t_SOG: 30 s of rounds for 8
+    assert!(!m.cgpu.is_defined() && !m.cgpu_a.is_defined());
+    // with one, an OPO cell's timed forms both compare with t_SOG: rounds of 6 s for 2
     // objects at t_SOG 5 s
     let m = cell_metrics(&records, Some(&SopCalibration::exact(5.0, 10.0)));
-    assert!(close(m.cgpu_a.value, 30.0 / (8.0 * 5.0), 1e-12), "{:?}", m.cgpu_a);
+    assert!(close(m.cgpu_a.value, 6.0 / (2.0 * 5.0), 1e-12), "{:?}", m.cgpu_a);
     assert_eq!(m.cgpu.value, m.cgpu_a.value);
-    assert!(close(m.cgpu_o.value, m.cgpu_a.value, 1e-12));
+    // lambda_ao = (6 - 5) / 5
+    assert!(close(m.lambda_ao, 0.2, 1e-12), "{}", m.lambda_ao);
 }
 
 #[test]
@@ -125,10 +136,12 @@ fn five_objects_in_two_rounds_is_two_fifths() {
     let r = trial(&c, 0, vec![round(3, 3, 6.0, 6.0), round(2, 2, 6.0, 6.0)], true, true, TrialStatus::Ok);
     let m = cell_metrics(std::slice::from_ref(&r), None);
     assert_eq!(m.cgpu_s.value, 0.4);
-    assert_eq!(metrics::cgpu_s(&[&r]), 0.4);
-    // a second trial that took 3 rounds: 5 rounds for 10 objects
+    // a second trial that took 3 rounds: mean of 2/5 and 3/5
     let r2 = trial(&c, 1, vec![round(3, 2, 6.0, 6.0), round(3, 2, 6.0, 6.0), round(1, 1, 6.0, 6.0)], true, true, TrialStatus::Ok);
-    assert_eq!(cell_metrics(&[r, r2], None).cgpu_s.value, 0.5);
+    assert_eq!(cell_metrics(&[r.clone(), r2], None).cgpu_s.value, 0.5);
+    // a trial that delivered only 1 of the 5 in 4 rounds still divides by k = 5
+    let r3 = trial(&c, 2, (0..4).map(|i| round(2, (i == 0) as u32, 6.0, 6.0)).collect(), false, true, TrialStatus::RoundLimit);
+    assert!(close(cell_metrics(&[r, r3], None).cgpu_s.value, 0.6, 1e-12));
 }
 
 #[test]
@@ -138,39 +151,51 @@ fn the_timed_cgpu_forms() {
     let c = cell(Protocol::Apt, 5);
     let r = trial(&c, 0, vec![round(3, 3, 6.0, 6.0), round(2, 2, 6.0, 6.0)], true, true, TrialStatus::Ok);
     let cal = SopCalibration::exact(5.0, 10.0);
-    let m = cell_metrics(&[r], Some(&cal));
+    let m = cell_metrics(std::slice::from_ref(&r), Some(&cal));
     // timed: 24 / (5 * 10)
     assert!(close(m.cgpu.value, 0.48, 1e-12), "{:?}", m.cgpu);
-    // overhead: lambda_o = (12 - 10) / 10 = 0.2 -> 1.2 * 0.4
-    assert!(close(m.lambda_o, 0.2, 1e-12));
-    assert!(close(m.cgpu_o.value, 0.48, 1e-12));
+    // overhead: lambda_o = (12 - 10) / 10 = 0.2, and (1 + lambda_o) CGPU_s = 1.2 * 0.4 is the
+    // timed form
+    assert!(close(m.lambda_o, 0.2, 1e-12), "{}", m.lambda_o);
+    assert!(close((1.0 + m.lambda_o) * m.cgpu_s.value, m.cgpu.value, 1e-12));
     // adjusted: lambda_ao = (6 - 5) / 5 = 0.2 -> 1.2 * 0.4
     assert!(close(m.lambda_ao, 0.2, 1e-12));
     assert!(close(m.cgpu_a.value, 0.48, 1e-12));
-    // a one-trial bootstrap cannot vary
-    assert_eq!((m.cgpu_a.lo, m.cgpu_a.hi), (m.cgpu_a.value, m.cgpu_a.value));
+    // one trial: no t interval
+    assert!(m.cgpu_a.lo.is_nan() && m.cgpu_a.hi.is_nan());
     // a perfect single-object picker scores 1 on every form
     let sop = trial(&cell(Protocol::Apt, 3), 0, (0..3).map(|_| round(1, 1, 5.0, 5.0)).collect(), true, true, TrialStatus::Ok);
     let m = cell_metrics(&[sop], Some(&cal));
-    assert!(close(m.cgpu_s.value, 1.0, 1e-12) && close(m.cgpu.value, 1.0, 1e-12) && close(m.cgpu_o.value, 1.0, 1e-12) && close(m.cgpu_a.value, 1.0, 1e-12));
+    assert!(close(m.cgpu_s.value, 1.0, 1e-12) && close(m.cgpu.value, 1.0, 1e-12) && close(m.cgpu_a.value, 1.0, 1e-12), "{m:?}");
+    // the timed forms divide by the calibration given, not by anything of the cell
+    let m2 = cell_metrics(&[r], Some(&SopCalibration::exact(2.5, 20.0)));
+    assert!(close(m2.cgpu.value, 0.24, 1e-12) && close(m2.cgpu_a.value, 0.96, 1e-12), "{m2:?}");
 }
 
 #[test]
 fn calibration_from_sop_records() {
-    let c = cell(Protocol::Apt, 3);
+    let apt = cell(Protocol::Apt, 1);
+    let opo1 = cell(Protocol::Opo, 1);
     let records = vec![
-        trial(&c, 0, vec![round(1, 1, 4.0, 5.0), round(1, 1, 6.0, 5.0)], true, true, TrialStatus::Ok),
-        trial(&c, 1, vec![round(1, 0, 5.0, 5.0)], false, true, TrialStatus::Ok),
+        // a miss, then a pick: the trial's whole time is its single pick and transfer
+        trial(&apt, 0, vec![round(1, 0, 4.0, 5.0), round(1, 1, 6.0, 5.0)], true, true, TrialStatus::Ok),
+        trial(&apt, 1, vec![round(1, 1, 5.0, 5.0)], true, true, TrialStatus::Ok),
         // left out: a diverged trial says nothing about the hand
-        trial(&c, 2, vec![round(1, 1, 100.0, 100.0)], false, true, TrialStatus::Diverged),
+        trial(&apt, 2, vec![round(1, 1, 100.0, 100.0)], false, true, TrialStatus::Diverged),
+        opo(&opo1, 0, 1, 4.0),
+        opo(&opo1, 1, 1, 6.0),
+        // not a calibration cell: ignored
+        trial(&cell(Protocol::Apt, 3), 0, vec![round(1, 1, 50.0, 50.0)], false, true, TrialStatus::Ok),
+        opo(&cell(Protocol::Opo, 2), 0, 2, 50.0),
     ];
     let cal = SopCalibration::from_records(&records);
-    assert_eq!(cal.t_sog.value, 5.0);
-    assert_eq!(cal.t_sog.n, 3);
-    assert_eq!(cal.t_sopt.value, 10.0);
-    // OPO calibration runs do not transfer: t_sopt undefined
-    let o = cell(Protocol::Opo, 1);
-    let cal = SopCalibration::from_records(&[opo(&o, 0, 1, 4.0), opo(&o, 1, 1, 6.0)]);
+    // t_sopt: mean t_total of the APT 1 trials, (20 + 10) / 2
+    assert_eq!((cal.t_sopt.value, cal.t_sopt.n), (15.0, 2));
+    // t_SOG: mean t_opo of the OPO p = 1 trials
+    assert_eq!((cal.t_sog.value, cal.t_sog.n), (5.0, 2));
+    assert!(cal.t_sog.lo < 5.0 && cal.t_sog.hi > 5.0);
+    // without APT 1 trials t_sopt is undefined
+    let cal = SopCalibration::from_records(&records[3..5]);
     assert_eq!(cal.t_sog.value, 5.0);
     assert!(!cal.t_sopt.is_defined());
 }
@@ -190,37 +215,45 @@ fn skipped_and_diverged_trials_do_not_count() {
 }
 
 #[test]
-fn intervals_are_deterministic_and_cover_the_value() {
+fn intervals_cover_the_value_and_do_not_depend_on_the_order() {
     let c = cell(Protocol::Opo, 3);
-    let records: Vec<TrialRecord> = (0..40).map(|i| opo(&c, i, [3, 2, 3, 4, 1][i as usize % 5], 5.0 + (i % 7) as f64)).collect();
+    let records: Vec<TrialRecord> = (0..40).map(|i| opo(&c, i, [3, 2, 3, 4, 1][i as usize % 5], 5.0 + (i % 7) as f64 * 0.37)).collect();
     let cal = SopCalibration::exact(4.0, 9.0);
     let a = cell_metrics(&records, Some(&cal));
-    let b = cell_metrics(&records, Some(&cal));
-    assert_eq!(a, b);
-    for e in [a.pa, a.cgpu_s, a.cgpu, a.cgpu_o, a.cgpu_a, a.t_opo] {
+    for e in [a.pa, a.cgpu, a.cgpu_a, a.t_opo, a.osr] {
         assert!(e.lo < e.value && e.value < e.hi, "{e:?}");
     }
-    // another cell, another bootstrap stream
-    let other: Vec<TrialRecord> = records
-        .iter()
-        .map(|r| {
-            let mut r = r.clone();
-            r.spec.cell.hand = "barrett_bh8".into();
-            r
-        })
-        .collect();
-    let o = cell_metrics(&other, Some(&cal));
-    assert_eq!(o.pa.value, a.pa.value);
-    assert_ne!((o.pa.lo, o.pa.hi), (a.pa.lo, a.pa.hi));
+    // every OPO trial is one round for k = 3: CGPU_s is 1/3 with no spread
+    assert!(close(a.cgpu_s.value, 1.0 / 3.0, 1e-15) && close(a.cgpu_s.lo, a.cgpu_s.hi, 1e-15), "{:?}", a.cgpu_s);
+    // the t interval of the mean t_opo by hand
+    let t: Vec<f64> = records.iter().map(|r| r.t_opo).collect();
+    let mean = t.iter().sum::<f64>() / 40.0;
+    let sd = (t.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 39.0).sqrt();
+    let half = 2.022_690_901 * sd / 40f64.sqrt();
+    assert!(close(a.t_opo.value, mean, 1e-12) && close(a.t_opo.hi - a.t_opo.value, half, 1e-8), "{:?} vs {mean} +- {half}", a.t_opo);
+    // the same trials in another order: bitwise the same metrics (a sharded dataset relies on it)
+    let mut shuffled = records.clone();
+    shuffled.reverse();
+    shuffled.swap(3, 17);
+    let b = cell_metrics(&shuffled, Some(&cal));
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }
 
 #[test]
-fn pta_has_no_pa() {
+fn pta_measures_against_the_objects_in_the_scene() {
     let c = cell(Protocol::Pta, 0);
-    let r = trial(&c, 0, vec![round(2, 2, 6.0, 6.0), round(2, 1, 6.0, 6.0)], true, true, TrialStatus::Ok);
-    let m = cell_metrics(&[r], None);
-    assert!(!m.pa.is_defined());
+    // 3 objects emptied in 2 rounds: PA 0, CGPU_s 2/3
+    let mut r = trial(&c, 0, vec![round(2, 2, 6.0, 6.0), round(2, 1, 6.0, 6.0)], true, true, TrialStatus::Ok);
+    r.n_objects = 3;
+    let m = cell_metrics(std::slice::from_ref(&r), None);
+    assert_eq!(m.pa.value, 0.0);
     assert!(close(m.cgpu_s.value, 2.0 / 3.0, 1e-12));
+    // one of 4 lost: PA sqrt((0 + 1) / 2), CGPU_s the mean of 2/3 and 2/4
+    let mut lost = trial(&c, 1, vec![round(2, 2, 6.0, 6.0), round(2, 1, 6.0, 6.0)], false, true, TrialStatus::ObjectsLost);
+    lost.n_objects = 4;
+    let m = cell_metrics(&[r, lost], None);
+    assert!(close(m.pa.value, 0.5f64.sqrt(), 1e-12), "{:?}", m.pa);
+    assert!(close(m.cgpu_s.value, (2.0 / 3.0 + 0.5) / 2.0, 1e-12), "{:?}", m.cgpu_s);
 }
 
 #[test]

@@ -209,3 +209,87 @@ fn the_tables_have_the_declared_columns_and_metadata() {
     assert_eq!(get("mogbench.shard"), "0/1");
     assert!(!get("mogbench.git_revision").is_empty() && !get("mogbench.version").is_empty());
 }
+
+/// The summary is `scenarios::metrics`, not a second implementation: every cell's row equals,
+/// bit for bit, the metrics computed directly on the runner's records, with the calibration
+/// from the cell's OPO p = 1 and APT 1 siblings; and the values are what the SPEC formulas
+/// give by hand (k the objects to move).
+#[test]
+fn the_summary_rows_are_the_metrics_of_the_records() {
+    use scenarios::metrics::{cell_metrics, SopCalibration};
+    use scenarios::sweep::{TrialRunner, TRIAL_ID_STRIDE};
+    use scenarios::trial::{Protocol, TrialRecord};
+
+    let out = scratch("summary-metrics");
+    run(&out, options(&out, 2));
+    let summary = sweep_support::read_files(&[out.join("summary.parquet")]);
+
+    // the records again, straight from the runner, by cell
+    let plan = Plan::new(&small(), &[]);
+    let runner = SeedRunner::new();
+    let mut worker = runner.worker();
+    let mut by_cell: Vec<Vec<TrialRecord>> = vec![Vec::new(); plan.cells.len()];
+    for index in 0..plan.total() {
+        let spec = plan.spec(index);
+        by_cell[(spec.trial_id / TRIAL_ID_STRIDE) as usize].push(runner.run(&spec, &mut worker));
+    }
+    let sibling = |c: &sweep::Cell, protocol: Protocol| -> Vec<TrialRecord> {
+        let i = plan.cells.iter().position(|o| {
+            o.key.protocol == protocol
+                && o.key.target == 1
+                && o.variant == c.variant
+                && (&o.key.hand, &o.key.object, o.key.scenario) == (&c.key.hand, &c.key.object, c.key.scenario)
+        });
+        i.map(|i| by_cell[i].clone()).unwrap_or_default()
+    };
+
+    let columns = ["protocol", "hand", "object", "scenario", "target", "variant"];
+    let bits = |x: f64| format!("{:016x}", x.to_bits());
+    let mut checked = 0;
+    for (cell, records) in plan.cells.iter().zip(&by_cell) {
+        let calibration = SopCalibration::from_records(&[sibling(cell, Protocol::Opo), sibling(cell, Protocol::Apt)].concat());
+        let m = cell_metrics(records, Some(&calibration));
+        let key = [
+            cell.key.protocol.name().to_string(),
+            cell.key.hand.clone(),
+            cell.key.object.clone(),
+            cell.key.scenario.name().to_string(),
+            cell.key.target.to_string(),
+            cell.variant.to_string(),
+        ];
+        let rows: Vec<usize> = (0..summary.rows.len()).filter(|&r| columns.iter().zip(&key).all(|(c, v)| summary.column(c)[r] == v)).collect();
+        assert_eq!(rows.len(), 1, "one summary row for {key:?}");
+        let row = rows[0];
+        let what = format!("{} variant {}", cell.key_text(), cell.variant);
+        for (column, value) in [
+            ("osr", m.osr.value),
+            ("osr_lo", m.osr.lo),
+            ("osr_hi", m.osr.hi),
+            ("cgpu_s", m.cgpu_s.value),
+            ("cgpu_s_lo", m.cgpu_s.lo),
+            ("cgpu_s_hi", m.cgpu_s.hi),
+            ("cgpu_a", m.cgpu_a.value),
+            ("cgpu", m.cgpu.value),
+            ("pa", m.pa.value),
+            ("ar", m.ar.value),
+            ("t_sog", m.t_sog),
+            ("t_sopt", m.t_sopt),
+        ] {
+            assert_eq!(summary.column(column)[row], bits(value), "{what}: summary {column} against scenarios::metrics ({value})");
+        }
+        assert_eq!(summary.column("n_used")[row], m.n_total.to_string(), "{what}");
+
+        // and by hand: OSR = successes / N, CGPU_s = mean rounds / k (k = target, PTA n_objects)
+        let used: Vec<&TrialRecord> = records.iter().filter(|r| scenarios::metrics::counts(r)).collect();
+        let n = used.len() as f64;
+        let osr = used.iter().filter(|r| r.success).count() as f64 / n;
+        let k = |r: &TrialRecord| if cell.key.protocol == Protocol::Pta { r.n_objects } else { cell.key.target } as f64;
+        let cgpu_s = used.iter().map(|r| r.rounds as f64 / k(r)).sum::<f64>() / n;
+        assert_eq!(m.osr.value, osr, "{what}");
+        assert!((m.cgpu_s.value - cgpu_s).abs() < 1e-12, "{what}: {} against {cgpu_s}", m.cgpu_s.value);
+        assert!(m.t_sog.is_finite() && m.t_sopt.is_finite(), "{what}: the sweep has its calibration cells");
+        checked += 1;
+    }
+    assert_eq!(checked, plan.cells.len());
+    assert!(checked > 20, "{checked} cells");
+}

@@ -154,7 +154,7 @@ table! {
         ar_lo: f64 [""],
         /// Wilson 95% interval of ar, upper end
         ar_hi: f64 [""],
-        /// simplified CGPU: mean of rounds / k (k: the target; PTA: objects delivered)
+        /// simplified CGPU: mean of rounds / k (k, the objects to move: the target; PTA: n_objects)
         cgpu_s: f64 [""],
         /// t-interval 95% of cgpu_s, lower end
         cgpu_s_lo: f64 [""],

@@ -2,25 +2,14 @@
 //! metrics of SPEC section 3 with intervals) and `mog report`'s printed table and `report.md`.
 //!
 //! The summary streams the `trials` dataset (every shard, every part) once, keeping one small
-//! accumulator per cell, so it runs in flat memory for any sweep. Per cell, over the trials
-//! whose status is neither `diverged` nor `skipped`:
-//!
-//! - OSR = successes / n, Wilson 95% interval; AR = first-round feasible / n, Wilson 95%.
-//! - PA = sqrt(mean (q - target)^2) (PTA: against `n_objects`), with the t-interval of the mean
-//!   squared error, square-rooted.
-//! - k, the objects a perfect single-object picker would move: the target (OPO p, APT N_target),
-//!   PTA `n_objects`.
-//! - CGPU_s = mean of rounds / k; CGPU_a = mean of t_opo / (k t_SOG), which is
-//!   (1 + lambda_ao) CGPU_s with lambda_ao = (t_OPO - t_SOG) / t_SOG per round; CGPU = mean of
-//!   t_total / (k t_sopt) for APT and PTA, the timed form (for OPO, whose rounds have no
-//!   transfer, CGPU = CGPU_a). t_SOG is the mean t_opo of the cell's OPO p = 1 sibling (same
-//!   hand, object, scenario and settings), t_sopt the mean t_total of its APT 1 sibling: the
-//!   calibration cells `Sweep::cells` adds. Each is a t-interval of the per-trial values (the
-//!   calibration means taken as exact). NaN when the calibration cell is missing.
-//!
-//! The metric functions are this module's own (`stats`) until `scenarios::metrics` lands.
-
-pub mod stats;
+//! accumulator per cell, so it runs in flat memory for any sweep. The metrics and their
+//! intervals are `crate::metrics`'s (its module documentation has the definitions): each cell
+//! feeds a `metrics::CellAccumulator`, whose sums are exact and order-independent, so a sharded
+//! dataset summarises bitwise like the unsharded one. The calibration of a cell
+//! (`metrics::SopCalibration`: t_SOG, t_sopt) comes from its OPO p = 1 and APT 1 siblings (same
+//! hand, object, scenario and override variant), the calibration cells `Sweep::cells` adds.
+//! What this module adds: the mean phase times, the returned and lost counts, the status
+//! counts and the skip reasons.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -31,49 +20,33 @@ use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, U
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ProjectionMask;
 
+use crate::metrics::{counts_status, CellAccumulator, CellMetrics, Estimate, Moments, SopCalibration, TrialOutcome};
 use crate::output::{SummaryRow, TableWriter};
 use crate::sweep::dataset::{self, Manifest};
 use crate::sweep::{file_metadata, key_text, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
 use crate::trial::{Protocol, TrialStatus};
-use stats::{wilson95, Moments};
 
 /// Per-cell accumulator over the trials of the cell.
 #[derive(Clone, Debug, Default)]
 struct CellAcc {
     n_trials: u32,
-    n_used: u32,
-    successes: u64,
-    feasible: u64,
-    sq_error: Moments,
-    q: Moments,
-    rounds: Moments,
-    rounds_per_k: Moments,
-    t_opo_per_k: Moments,
-    t_total_per_k: Moments,
-    t: [Moments; 6],
+    metrics: CellAccumulator,
+    /// t_approach, t_grasp, t_lift, t_transfer of the trials that count
+    phases: [Moments; 4],
     returned: u64,
     lost: u64,
     statuses: [u32; 6],
 }
 
-/// The metrics of one cell.
+/// The summary of one cell: its metrics and what the table adds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CellSummary {
     pub cell: Cell,
     pub skip_reason: String,
+    /// trials in the cell, every status
     pub n_trials: u32,
-    pub n_used: u32,
-    pub osr: (f64, f64, f64),
-    pub pa: (f64, f64, f64),
-    pub ar: (f64, f64, f64),
-    pub cgpu_s: (f64, f64, f64),
-    pub cgpu: (f64, f64, f64),
-    pub cgpu_a: (f64, f64, f64),
-    pub t_sog: f64,
-    pub t_sopt: f64,
-    pub q_mean: f64,
-    pub rounds_mean: f64,
-    /// mean t_approach, t_grasp, t_lift, t_opo, t_transfer, t_total
+    pub metrics: CellMetrics,
+    /// mean t_approach, t_grasp, t_lift, t_opo, t_transfer, t_total of the trials that count
     pub times: [f64; 6],
     pub returned: u64,
     pub lost: u64,
@@ -113,8 +86,8 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
     }
     let skipped: BTreeMap<&str, &str> = manifest.skipped.iter().map(|s| (s.cell.as_str(), s.reason.as_str())).collect();
 
-    // calibration means by (hand, object, scenario, variant)
-    let sibling = |c: &Cell, protocol: Protocol, f: &dyn Fn(&CellAcc) -> f64| -> f64 {
+    // the calibration cells of a cell: same hand, object, scenario and variant, target 1
+    let sibling = |c: &Cell, protocol: Protocol| -> Option<&CellAccumulator> {
         plan.cells
             .iter()
             .zip(&accs)
@@ -126,40 +99,22 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
                     && o.key.scenario == c.key.scenario
                     && o.variant == c.variant
             })
-            .map_or(f64::NAN, |(_, a)| f(a))
+            .map(|(_, a)| &a.metrics)
     };
-    // means of non-negative quantities: the interval stops at 0
-    let non_negative = |(v, lo, hi): (f64, f64, f64)| (v, lo.max(0.0), hi);
-    let triple = |m: &Moments| non_negative(m.scaled(1.0));
     let cells = plan
         .cells
         .iter()
         .zip(&accs)
         .map(|(cell, a)| {
-            let t_sog = sibling(cell, Protocol::Opo, &|a| a.t[3].value());
-            let t_sopt = sibling(cell, Protocol::Apt, &|a| a.t[5].value());
-            let (osr_lo, osr_hi) = wilson95(a.successes, a.n_used as u64);
-            let (ar_lo, ar_hi) = wilson95(a.feasible, a.n_used as u64);
-            let ratio = |k: u64| if a.n_used == 0 { f64::NAN } else { k as f64 / a.n_used as f64 };
-            let (mse, mse_lo, mse_hi) = triple(&a.sq_error);
-            let cgpu_a = non_negative(a.t_opo_per_k.scaled(1.0 / t_sog));
-            let cgpu = if cell.key.protocol == Protocol::Opo { cgpu_a } else { non_negative(a.t_total_per_k.scaled(1.0 / t_sopt)) };
+            let calibration = SopCalibration::from_cells(sibling(cell, Protocol::Opo), sibling(cell, Protocol::Apt));
+            let metrics = a.metrics.finish(cell.key.clone(), Some(&calibration));
+            let [t_approach, t_grasp, t_lift, t_transfer] = a.phases.map(|m| m.mean());
             CellSummary {
                 cell: cell.clone(),
                 skip_reason: skipped.get(key_text(&cell.key).as_str()).map(|s| s.to_string()).unwrap_or_default(),
                 n_trials: a.n_trials,
-                n_used: a.n_used,
-                osr: (ratio(a.successes), osr_lo, osr_hi),
-                pa: (mse.sqrt(), mse_lo.max(0.0).sqrt(), mse_hi.sqrt()),
-                ar: (ratio(a.feasible), ar_lo, ar_hi),
-                cgpu_s: triple(&a.rounds_per_k),
-                cgpu,
-                cgpu_a,
-                t_sog,
-                t_sopt,
-                q_mean: a.q.value(),
-                rounds_mean: a.rounds.value(),
-                times: a.t.map(|m| m.value()),
+                times: [t_approach, t_grasp, t_lift, metrics.t_opo.value, t_transfer, metrics.t_total.value],
+                metrics,
                 returned: a.returned,
                 lost: a.lost,
                 statuses: a.statuses,
@@ -212,24 +167,25 @@ fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, Swe
                 .ok_or_else(|| bad(&format!("trial {id} is not a trial of the sweep in this directory")))?;
             let a = &mut accs[(id / TRIAL_ID_STRIDE) as usize];
             a.n_trials += 1;
-            let status =
-                TrialStatus::ALL.iter().position(|s| s.name() == status.value(i)).ok_or_else(|| bad(&format!("unknown status '{}'", status.value(i))))?;
-            a.statuses[status] += 1;
-            if matches!(TrialStatus::ALL[status], TrialStatus::Diverged | TrialStatus::Skipped) {
+            let s = TrialStatus::ALL.iter().position(|s| s.name() == status.value(i)).ok_or_else(|| bad(&format!("unknown status '{}'", status.value(i))))?;
+            a.statuses[s] += 1;
+            let outcome = TrialOutcome {
+                protocol: cell.key.protocol,
+                target: target.value(i),
+                n_objects: n_objects.value(i),
+                q: q.value(i),
+                success: success.value(i),
+                rounds: rounds.value(i),
+                feasible: feasible.value(i),
+                status: TrialStatus::ALL[s],
+                t_opo: times[3].value(i),
+                t_total: times[5].value(i),
+            };
+            a.metrics.push(&outcome);
+            if !counts_status(outcome.status) {
                 continue;
             }
-            a.n_used += 1;
-            a.successes += success.value(i) as u64;
-            a.feasible += feasible.value(i) as u64;
-            let goal = if cell.key.protocol == Protocol::Pta { n_objects.value(i) } else { target.value(i) };
-            a.sq_error.push((q.value(i) as f64 - goal as f64).powi(2));
-            a.q.push(q.value(i) as f64);
-            a.rounds.push(rounds.value(i) as f64);
-            let k = goal.max(1) as f64;
-            a.rounds_per_k.push(rounds.value(i) as f64 / k);
-            a.t_opo_per_k.push(times[3].value(i) / k);
-            a.t_total_per_k.push(times[5].value(i) / k);
-            for (m, t) in a.t.iter_mut().zip(&times) {
+            for (m, t) in a.phases.iter_mut().zip([&times[0], &times[1], &times[2], &times[4]]) {
                 m.push(t.value(i));
             }
             a.returned += returned.value(i) as u64;
@@ -261,6 +217,7 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
         let settings = c.cell.settings_text();
         let k = &c.cell.key;
         let s = c.statuses;
+        let m = &c.metrics;
         w.push(&SummaryRow {
             protocol: k.protocol.name(),
             hand: k.hand.clone(),
@@ -271,29 +228,29 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
             settings,
             calibration: c.cell.calibration,
             n_trials: c.n_trials,
-            n_used: c.n_used,
-            osr: c.osr.0,
-            osr_lo: c.osr.1,
-            osr_hi: c.osr.2,
-            pa: c.pa.0,
-            pa_lo: c.pa.1,
-            pa_hi: c.pa.2,
-            ar: c.ar.0,
-            ar_lo: c.ar.1,
-            ar_hi: c.ar.2,
-            cgpu_s: c.cgpu_s.0,
-            cgpu_s_lo: c.cgpu_s.1,
-            cgpu_s_hi: c.cgpu_s.2,
-            cgpu: c.cgpu.0,
-            cgpu_lo: c.cgpu.1,
-            cgpu_hi: c.cgpu.2,
-            cgpu_a: c.cgpu_a.0,
-            cgpu_a_lo: c.cgpu_a.1,
-            cgpu_a_hi: c.cgpu_a.2,
-            t_sog: c.t_sog,
-            t_sopt: c.t_sopt,
-            q_mean: c.q_mean,
-            rounds_mean: c.rounds_mean,
+            n_used: m.n_total as u32,
+            osr: m.osr.value,
+            osr_lo: m.osr.lo,
+            osr_hi: m.osr.hi,
+            pa: m.pa.value,
+            pa_lo: m.pa.lo,
+            pa_hi: m.pa.hi,
+            ar: m.ar.value,
+            ar_lo: m.ar.lo,
+            ar_hi: m.ar.hi,
+            cgpu_s: m.cgpu_s.value,
+            cgpu_s_lo: m.cgpu_s.lo,
+            cgpu_s_hi: m.cgpu_s.hi,
+            cgpu: m.cgpu.value,
+            cgpu_lo: m.cgpu.lo,
+            cgpu_hi: m.cgpu.hi,
+            cgpu_a: m.cgpu_a.value,
+            cgpu_a_lo: m.cgpu_a.lo,
+            cgpu_a_hi: m.cgpu_a.hi,
+            t_sog: m.t_sog,
+            t_sopt: m.t_sopt,
+            q_mean: m.q.value,
+            rounds_mean: m.rounds.value,
             t_approach: c.times[0],
             t_grasp: c.times[1],
             t_lift: c.times[2],
@@ -315,14 +272,14 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
 }
 
 /// `0.85 [0.64, 0.95]`, `-` for NaN
-fn interval(v: (f64, f64, f64)) -> String {
-    if v.0.is_nan() {
+fn interval(e: Estimate) -> String {
+    if e.value.is_nan() {
         return "-".into();
     }
-    if v.1.is_nan() {
-        return format!("{:.2}", v.0);
+    if e.lo.is_nan() {
+        return format!("{:.2}", e.value);
     }
-    format!("{:.2} [{:.2}, {:.2}]", v.0, v.1, v.2)
+    format!("{:.2} [{:.2}, {:.2}]", e.value, e.lo, e.hi)
 }
 
 /// The summary as text tables, one per protocol, a row per cell (Markdown pipe tables, which
@@ -365,12 +322,12 @@ pub fn tables(summary: &Summary) -> String {
                 k.hand,
                 k.object,
                 k.scenario.name(),
-                c.n_used,
-                interval(c.osr),
-                interval(c.pa),
-                interval(c.ar),
-                interval(c.cgpu_s),
-                interval(c.cgpu_a),
+                c.metrics.n_total,
+                interval(c.metrics.osr),
+                interval(c.metrics.pa),
+                interval(c.metrics.ar),
+                interval(c.metrics.cgpu_s),
+                interval(c.metrics.cgpu_a),
             );
         }
         s.push('\n');
@@ -397,7 +354,7 @@ pub fn markdown(summary: &Summary, dir: &Path) -> String {
     }
     let _ = writeln!(
         s,
-        "\nValues are `estimate [95% interval]`: Wilson for OSR and AR, Student-t for the others. n counts the trials used (not diverged, not skipped). CGPU_a divides by t_SOG from the OPO p = 1 calibration cell; `-` where it is missing.\n"
+        "\nValues are `estimate [95% interval]`: Wilson for OSR and AR, Student-t for the others (PA: of the mean squared error). n counts the trials used (not diverged, not skipped). k is the objects to move (p, N_target; PTA: the objects in the scene): CGPU_s = mean rounds / k, CGPU_a = mean t_opo / (k t_SOG) with t_SOG the mean t_opo of the OPO p = 1 calibration cell; `-` where it is missing.\n"
     );
     s.push_str(&tables(summary));
     s
