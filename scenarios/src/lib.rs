@@ -3,6 +3,7 @@
 
 pub mod bench_scenes;
 pub mod camera;
+pub mod error;
 pub mod hands;
 pub mod metrics;
 pub mod objects;

@@ -1,5 +1,6 @@
-//! One error, one line: where (file, line and column when known, the table and key) and what
-//! is wrong. The kind decides the command's exit code.
+//! Where in a scene file an error is: the table and key holding a byte offset, added to toml
+//! errors. The error type itself (one line, its kind deciding the exit code) is the one every
+//! `mog` command uses, `crate::error::CommandError`, named `SceneError` here.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -7,76 +8,8 @@ use std::ops::Range;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::output::OutputError;
-
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum ErrorKind {
-    /// the scene file or the command's arguments are wrong; nothing was written (exit 2)
-    Input,
-    /// the output could not be written (exit 1)
-    Output,
-}
-
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SceneError {
-    pub kind: ErrorKind,
-    pub message: String,
-}
-
-impl SceneError {
-    pub fn input(message: impl Into<String>) -> Self {
-        SceneError { kind: ErrorKind::Input, message: message.into() }
-    }
-
-    pub fn output(message: impl Into<String>) -> Self {
-        SceneError { kind: ErrorKind::Output, message: message.into() }
-    }
-
-    /// The process exit code for this error: 2 for bad input, 1 for failed output.
-    pub fn exit_code(&self) -> u8 {
-        match self.kind {
-            ErrorKind::Input => 2,
-            ErrorKind::Output => 1,
-        }
-    }
-}
-
-impl std::fmt::Display for SceneError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for SceneError {}
-
-impl From<OutputError> for SceneError {
-    fn from(e: OutputError) -> Self {
-        match e {
-            OutputError::Refused(m) => SceneError::input(m),
-            OutputError::Io(m) => SceneError::output(m),
-        }
-    }
-}
-
-/// 1-based line and column of byte `offset` in `text`, counted as the toml crate counts them
-/// (columns in characters; an offset at the very end stays on the last line).
-pub(super) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    if text.is_empty() {
-        return (1, offset + 1);
-    }
-    let index = offset.min(text.len() - 1);
-    let past_end = offset - index;
-    let line_start = text[..index].rfind('\n').map_or(0, |nl| nl + 1);
-    let line = text[..line_start].matches('\n').count();
-    let column = text.get(line_start..index).map_or(index - line_start, |s| s.chars().count());
-    (line + 1, column + past_end + 1)
-}
-
-/// `source:line:col: ` for a span in the file.
-pub(super) fn at_span(source: &str, text: &str, span: Range<usize>) -> String {
-    let (line, col) = line_col(text, span.start);
-    format!("{source}:{line}:{col}: ")
-}
+pub(super) use crate::error::at_span;
+pub use crate::error::{CommandError as SceneError, ErrorKind};
 
 /// The scene file read loosely, only to say where an error is: which table holds a byte
 /// offset, and which of its keys.
@@ -131,14 +64,7 @@ fn context_of(text: &str, offset: usize) -> String {
 /// A toml error (syntax, unknown key, wrong type) as one line:
 /// `scene.toml:6:1: body 'b' (#1): unknown field `colour`, expected one of ...`.
 pub(super) fn from_toml(source: &str, text: &str, e: &toml::de::Error) -> SceneError {
-    let message = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(", ");
-    match e.span() {
-        Some(span) => {
-            let context = context_of(text, span.start);
-            SceneError::input(format!("{}{context}{message}", at_span(source, text, span)))
-        }
-        None => SceneError::input(format!("{source}: {message}")),
-    }
+    crate::error::from_toml(source, text, e, |offset| context_of(text, offset))
 }
 
 #[cfg(test)]
@@ -146,19 +72,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn line_col_counts_from_one() {
-        let text = "ab\ncde\n";
-        assert_eq!(line_col(text, 0), (1, 1));
-        assert_eq!(line_col(text, 1), (1, 2));
-        assert_eq!(line_col(text, 3), (2, 1));
-        assert_eq!(line_col(text, 5), (2, 3));
-    }
-
-    #[test]
-    fn line_col_agrees_with_toml() {
-        let text = "[world]\ndt = 0.002\n\n[[body]]\nname = \"a\"\nposition = [1.0, 2.0\n";
-        let e = toml::from_str::<toml::Table>(text).unwrap_err();
-        let (line, col) = line_col(text, e.span().unwrap().start);
-        assert!(e.to_string().contains(&format!("line {line}, column {col}")), "{e} vs {line}:{col}");
+    fn toml_errors_name_the_table_and_key() {
+        let text = "[world]\ndt = 0.002\n\n[[body]]\nname = \"cube\"\ncolour = 1\n";
+        let e = toml::from_str::<toml::Table>(&text.replace("colour = 1", "colour = = 1")).unwrap_err();
+        let message = from_toml("s.toml", &text.replace("colour = 1", "colour = = 1"), &e).message;
+        assert!(message.starts_with("s.toml:6:10: "), "{message}");
+        // an offset in a key's value names the table and the key
+        assert_eq!(context_of(text, text.find("= 1").unwrap() + 2), "body 'cube' (#0): colour: ");
+        assert_eq!(context_of(text, text.find("0.002").unwrap()), "world: dt: ");
+        assert_eq!(context_of(text, text.find("[[body]]").unwrap()), "body 'cube' (#0): ");
     }
 }

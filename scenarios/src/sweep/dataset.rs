@@ -38,9 +38,9 @@ use parquet::arrow::ProjectionMask;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use serde::{Deserialize, Serialize};
 
-use super::error::SweepError;
 use super::file::{key_text, Sweep};
 use super::plan::{Plan, Shard};
+use super::SweepError;
 
 pub const MANIFEST: &str = "manifest.toml";
 pub const SWEEP_FILE: &str = "sweep.toml";

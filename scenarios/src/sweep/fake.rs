@@ -10,11 +10,11 @@
 
 use std::time::{Duration, Instant};
 
-use super::error::SweepError;
 use super::file::Sweep;
 use super::names;
 use super::runner::{check_sweep, default_n_objects, SkippedCell, TrialRunner};
 use super::settings::{number_setting, word_setting, Setting};
+use super::SweepError;
 use crate::rng::Rng;
 use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 

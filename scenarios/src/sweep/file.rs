@@ -12,9 +12,9 @@ use std::ops::Range;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::error::{line_col, SweepError};
 use super::names;
 use super::settings::{settings_text, Setting};
+use super::SweepError;
 use crate::rng::name_key;
 use crate::trial::{CellKey, Protocol, Scenario};
 
@@ -336,21 +336,14 @@ impl Sweep {
     }
 }
 
+/// `sweep.toml:4:10: hands[1]: `
 fn at_span(origin: &str, text: &str, span: Range<usize>, key: &str) -> String {
-    let (line, col) = line_col(text, span.start);
-    format!("{origin}:{line}:{col}: {key}: ")
+    format!("{}{key}: ", crate::error::at_span(origin, text, span))
 }
 
 /// A toml error as one line: `sweep.toml:3:9: invalid type: ...`.
 fn toml_error(origin: &str, text: &str, e: &toml::de::Error) -> SweepError {
-    let message = e.message().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join(", ");
-    match e.span() {
-        Some(span) => {
-            let (line, col) = line_col(text, span.start);
-            SweepError::input(format!("{origin}:{line}:{col}: {message}"))
-        }
-        None => SweepError::input(format!("{origin}: {message}")),
-    }
+    crate::error::from_toml(origin, text, e, |_| String::new())
 }
 
 #[cfg(test)]

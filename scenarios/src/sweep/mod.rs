@@ -34,7 +34,6 @@
 //! (`crate::report`). Bad input is found in the first four, before anything is written.
 
 pub mod dataset;
-mod error;
 pub mod fake;
 mod file;
 pub mod names;
@@ -45,7 +44,8 @@ mod runner;
 pub mod seed;
 pub mod settings;
 
-pub use error::{SweepError, SweepErrorKind};
+/// the error of every sweep step: `crate::error::CommandError` (one line, exit code from its kind)
+pub use crate::error::{CommandError as SweepError, ErrorKind as SweepErrorKind};
 pub use file::{key_text, Cell, Override, ProtocolTargets, Sweep, MAX_TRIALS_PER_CELL};
 pub use plan::{Plan, Shard, TRIAL_ID_STRIDE};
 pub use run::{file_metadata, git_revision, run_sweep, skipped_record, NoProgress, Progress, RunOptions, RunReport, PART_SECONDS, PART_TRIALS, WINDOW};

@@ -1,9 +1,9 @@
 //! The sweeps embedded in the binary (`data/presets/*.toml`): `quick`, the default of `mog run`,
 //! and `paper`, the full simulated grid.
 
-use super::error::SweepError;
 use super::file::Sweep;
 use super::names;
+use super::SweepError;
 
 /// name, one line, the TOML text
 pub const PRESETS: [(&str, &str, &str); 2] = [

@@ -26,11 +26,11 @@ use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use super::dataset::{self, part_name, shard_dir, Manifest, ShardStart};
-use super::error::SweepError;
 use super::file::Sweep;
 use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
 use super::settings::{settings_text, word_setting, Setting};
+use super::SweepError;
 use crate::output::{RoundRow, TableWriter, TrialRow};
 use crate::trial::{TrialRecord, TrialSpec, TrialStatus};
 

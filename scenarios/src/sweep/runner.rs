@@ -7,10 +7,10 @@
 //! The record must depend on the spec alone, never on what a worker ran before; that is what
 //! makes a sweep's results the same for any thread count, sharding or resume.
 
-use super::error::SweepError;
 use super::file::Sweep;
 use super::names;
 use super::settings::{number_setting, Setting};
+use super::SweepError;
 use crate::objects::Catalogue;
 use crate::scenes::{default_count, Layout};
 use crate::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialSpec};
