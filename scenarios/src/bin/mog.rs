@@ -19,7 +19,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use scenarios::protocols::ProtocolRunner;
 use scenarios::scene_file::{self, RunOptions, SceneError};
 use scenarios::sweep::fake::FakeRunner;
-use scenarios::sweep::{self, names, presets, Progress, RunReport, Setting, Shard, Sweep, SweepError, TrialRunner};
+use scenarios::sweep::{self, eta_text, names, presets, Eta, Progress, RunReport, Setting, Shard, Sweep, SweepError, TrialRunner};
 use scenarios::trial::{TrialRecord, TrialStatus};
 
 #[derive(Parser)]
@@ -244,18 +244,24 @@ struct Bar {
     done: u64,
     ran: u64,
     statuses: [u64; 6],
+    /// the time left by protocol (`sweep::eta`); the overall rate would be far too optimistic
+    eta: Option<Eta>,
 }
 
 impl Bar {
     fn new(fancy: bool, every: Duration) -> Bar {
         let bar = fancy.then(|| {
             let bar = ProgressBar::new(0);
-            let style = ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} trials, {per_sec}, ETA {eta} {msg}")
+            let style = ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} trials, {per_sec}, ETA {msg}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar());
             bar.set_style(style.progress_chars("=> "));
             bar
         });
-        Bar { bar, every, started: Instant::now(), last_line: Instant::now(), total: 0, done: 0, ran: 0, statuses: [0; 6] }
+        Bar { bar, every, started: Instant::now(), last_line: Instant::now(), total: 0, done: 0, ran: 0, statuses: [0; 6], eta: None }
+    }
+
+    fn eta(&self) -> String {
+        eta_text(self.eta.as_ref().and_then(Eta::seconds_left))
     }
 
     fn counts(&self) -> String {
@@ -265,7 +271,7 @@ impl Bar {
     fn line(&self) {
         let elapsed = self.started.elapsed().as_secs_f64();
         let rate = self.ran as f64 / elapsed.max(1e-9);
-        let eta = if rate > 0.0 { format!("{:.0} s", (self.total - self.done) as f64 / rate) } else { "-".into() };
+        let eta = self.eta();
         let percent = if self.total > 0 { 100.0 * self.done as f64 / self.total as f64 } else { 100.0 };
         let counts = self.counts();
         let counts = if counts.is_empty() { String::new() } else { format!("; {counts}") };
@@ -274,6 +280,10 @@ impl Bar {
 }
 
 impl Progress for Bar {
+    fn remaining(&mut self, eta: Eta) {
+        self.eta = Some(eta);
+    }
+
     fn start(&mut self, total: u64, done: u64) {
         (self.total, self.done) = (total, done);
         self.started = Instant::now();
@@ -294,10 +304,13 @@ impl Progress for Bar {
         if let Some(i) = TrialStatus::ALL.iter().position(|s| *s == record.status) {
             self.statuses[i] += 1;
         }
+        if let Some(eta) = &mut self.eta {
+            eta.trial_done(record);
+        }
         match &self.bar {
             Some(bar) => {
                 bar.inc(1);
-                bar.set_message(self.counts());
+                bar.set_message(format!("{} {}", self.eta(), self.counts()));
             }
             None if self.last_line.elapsed() >= self.every => {
                 self.line();

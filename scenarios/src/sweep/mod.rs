@@ -26,6 +26,8 @@
 //! - `runner`: `TrialRunner`, the seam where the protocol runners plug in.
 //! - `dataset`: the results directory, its manifest and the resume rules.
 //! - `run`: `run_sweep`, the parallel loop and the writer.
+//! - `eta`: the time a running sweep has left, per protocol (OPO trials are fast, APT and
+//!   PTA slow).
 //! - `fake`: a test-only runner that simulates nothing.
 //! - `seed`: stable hashing.
 //!
@@ -34,6 +36,7 @@
 //! (`crate::report`). Bad input is found in the first four, before anything is written.
 
 pub mod dataset;
+pub mod eta;
 pub mod fake;
 mod file;
 pub mod names;
@@ -46,6 +49,7 @@ pub mod settings;
 
 /// the error of every sweep step: `crate::error::CommandError` (one line, exit code from its kind)
 pub use crate::error::{CommandError as SweepError, ErrorKind as SweepErrorKind};
+pub use eta::{eta_text, Eta};
 pub use file::{key_text, Cell, Override, ProtocolTargets, Sweep, MAX_TRIALS_PER_CELL};
 pub use plan::{Plan, Shard, TRIAL_ID_STRIDE};
 pub use run::{file_metadata, git_revision, run_sweep, skipped_record, NoProgress, Progress, RunOptions, RunReport, PART_SECONDS, PART_TRIALS, WINDOW};

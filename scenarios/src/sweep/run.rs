@@ -26,6 +26,7 @@ use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use super::dataset::{self, part_name, shard_dir, Manifest, ShardStart};
+use super::eta::Eta;
 use super::file::Sweep;
 use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
@@ -69,6 +70,11 @@ pub trait Progress {
     /// `total` trials in this shard, `done` of them finished by an earlier run
     fn start(&mut self, total: u64, done: u64) {
         let _ = (total, done);
+    }
+    /// Before `start`: an estimate of the time left, to be told every finished trial
+    /// (`Eta::trial_done`); better than the overall rate when trials differ in length.
+    fn remaining(&mut self, eta: Eta) {
+        let _ = eta;
     }
     /// one more trial finished (called in completion order, not trial id order)
     fn trial_done(&mut self, record: &TrialRecord) {
@@ -165,6 +171,8 @@ pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions
 
     // run and write
     let shard_trials = plan.shard_total(options.shard);
+    let to_run = (0..shard_trials).map(|j| options.shard.k as u64 + j * options.shard.n as u64).filter(|&i| !start.is_done(i));
+    progress.remaining(Eta::new(&plan, to_run, threads));
     progress.start(shard_trials, start.done_count);
     let mut parts = Parts::new(&options.out, options.shard, start.next_part, metadata.clone(), options);
     let outcome = run_shard(&plan, runner, options.shard, &start, shard_trials, threads, &pool, &mut parts, progress);
