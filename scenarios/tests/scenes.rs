@@ -233,3 +233,20 @@ fn the_cache_settles_each_key_once() {
     let bad = spec("cube_l_r", Scenario::Surface, 1).with_count(40);
     assert!(cache.get(&bad).is_err() && cache.get(&bad).is_err());
 }
+
+#[test]
+fn a_full_cache_evicts_the_least_recently_used_scene_and_rebuilds_it_the_same() {
+    let cache = SceneCache::with_capacity(2);
+    let (s1, s2, s3) = (spec("sphere_s_s", Scenario::Surface, 1), spec("sphere_s_s", Scenario::Surface, 2), spec("sphere_s_s", Scenario::Surface, 3));
+    let first = cache.get(&s1).unwrap();
+    cache.get(&s2).unwrap();
+    cache.get(&s1).unwrap(); // s2 is now the least recently used
+    cache.get(&s3).unwrap();
+    assert_eq!(cache.len(), 2);
+    assert_eq!(cache.stats(), (1, 3));
+    // s1 stayed; s2 went and settles again, to the same poses
+    assert!(Arc::ptr_eq(&first, &cache.get(&s1).unwrap()));
+    let again = cache.get(&s2).unwrap();
+    assert_eq!(cache.stats(), (2, 4));
+    assert_eq!(again.poses, spec("sphere_s_s", Scenario::Surface, 2).build().unwrap().poses);
+}

@@ -341,6 +341,9 @@ pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placemen
     )
 }
 
+/// how far inside its limit a link that closed onto it is held [rad]
+const LIMIT_MARGIN: f32 = 0.02;
+
 /// One finger while closing.
 #[derive(Copy, Clone, Debug, Default, PartialEq)]
 struct FingerState {
@@ -349,6 +352,12 @@ struct FingerState {
     proximal_hold: Option<f32>,
     /// the distal link has stalled or reached its limit
     distal_stopped: bool,
+    /// ... at its limit
+    distal_at_limit: bool,
+    /// each link has turned closed at least once during this close (only then can it be
+    /// pushed back: a link starting from rest may sag before its motor takes hold)
+    proximal_moved: bool,
+    distal_moved: bool,
     /// a link stopped on something (not at a limit)
     on_object: bool,
     /// steps each link has looked stalled
@@ -440,13 +449,20 @@ impl BarrettFingers {
                     let f = &mut self.fingers[k];
                     // at its cap and not advancing; a link pushed back open counts too (the
                     // worm drive does not backdrive: once pushed, it is held where it is)
-                    let stalled = |effort: f32, rate: f32, cap: f32| effort >= d.stall_fraction * cap && rate < d.stall_speed;
+                    let stalled = |effort: f32, rate: f32, cap: f32, moved: bool| {
+                        effort >= d.stall_fraction * cap && (rate.abs() < d.stall_speed || (moved && rate < 0.0))
+                    };
+                    f.proximal_moved |= state.joint_velocity[jp] > d.stall_speed;
+                    f.distal_moved |= state.joint_velocity[jd] > d.stall_speed;
 
                     // the proximal link: breakaway (stalled at its cap) or its limit
                     if f.proximal_hold.is_none() {
                         let q = state.joint_position[jp];
-                        f.proximal_count =
-                            if stalled(state.joint_motor_effort[jp], state.joint_velocity[jp], d.breakaway_torque) { f.proximal_count + 1 } else { 0 };
+                        f.proximal_count = if stalled(state.joint_motor_effort[jp], state.joint_velocity[jp], d.breakaway_torque, f.proximal_moved) {
+                            f.proximal_count + 1
+                        } else {
+                            0
+                        };
                         if q >= d.proximal_max - 0.01 {
                             f.proximal_hold = Some(q);
                         } else if f.proximal_count >= d.stall_steps {
@@ -457,9 +473,14 @@ impl BarrettFingers {
                     // the distal link: stalled at its cap, or its limit; blocked before the
                     // breakaway, it stops the whole finger
                     if !f.distal_stopped {
-                        f.distal_count = if stalled(state.joint_motor_effort[jd], state.joint_velocity[jd], self.distal_cap) { f.distal_count + 1 } else { 0 };
+                        f.distal_count = if stalled(state.joint_motor_effort[jd], state.joint_velocity[jd], self.distal_cap, f.distal_moved) {
+                            f.distal_count + 1
+                        } else {
+                            0
+                        };
                         if state.joint_position[jd] >= d.distal_max - 0.01 {
                             f.distal_stopped = true;
+                            f.distal_at_limit = true;
                         } else if f.distal_count >= d.stall_steps {
                             f.distal_stopped = true;
                             f.on_object = true;
@@ -467,12 +488,21 @@ impl BarrettFingers {
                         }
                     }
 
+                    // a link that closed to its limit is held just inside it: a motor pressing
+                    // a light link into its limit fights the limit row and can shake loose
                     let proximal = match f.proximal_hold {
-                        Some(target) => MotorCommand::PositionLimited { target, max_speed: w, max_effort: d.hold_torque },
+                        Some(target) => {
+                            MotorCommand::PositionLimited { target: target.min(d.proximal_max - LIMIT_MARGIN), max_speed: w, max_effort: d.hold_torque }
+                        }
                         None => MotorCommand::VelocityLimited { speed: w, max_effort: d.breakaway_torque },
                     };
                     state.set_joint_motor(model, layout.proximal[k], proximal);
-                    state.set_joint_motor(model, layout.distal[k], MotorCommand::VelocityLimited { speed: w * d.distal_ratio, max_effort: self.distal_cap });
+                    let distal = if f.distal_at_limit {
+                        MotorCommand::PositionLimited { target: d.distal_max - LIMIT_MARGIN, max_speed: w * d.distal_ratio, max_effort: self.distal_cap }
+                    } else {
+                        MotorCommand::VelocityLimited { speed: w * d.distal_ratio, max_effort: self.distal_cap }
+                    };
+                    state.set_joint_motor(model, layout.distal[k], distal);
                     done &= f.proximal_hold.is_some() && f.distal_stopped;
                     on_object |= f.on_object;
                 }

@@ -23,11 +23,12 @@ use std::time::Instant;
 
 use engine::Workspace;
 
+use crate::camera::DepthCamera;
 use crate::hands::HandParams;
 use crate::objects::Catalogue;
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
-use crate::strategies::{self, envelope, observe, ObservationNoise, Strategy};
+use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy};
 use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 
 /// Settings a sweep may override, by name, with their defaults.
@@ -41,11 +42,27 @@ pub struct TrialSettings {
     pub round_limit: u32,
     /// simulated-time budget of a trial [s]
     pub time_limit: f64,
+    /// what the strategies observe: the pose estimator (the default) or the depth camera
+    pub observation: ObservationKind,
+    /// the depth camera's width and height [pixels]
+    pub camera_resolution: (u32, u32),
+    /// the depth camera's noise, standard deviation [m]
+    pub camera_noise: f32,
 }
 
 impl Default for TrialSettings {
     fn default() -> Self {
-        TrialSettings { n_objects: 0, counting: Counting::Supported, noise: ObservationNoise::default(), round_limit: 0, time_limit: 600.0 }
+        TrialSettings {
+            n_objects: 0,
+            counting: Counting::Supported,
+            noise: ObservationNoise::default(),
+            round_limit: 0,
+            time_limit: 600.0,
+            observation: ObservationKind::Poses,
+            // `DepthCamera::over`'s: 3.1 mm a pixel on the floor, a 25 mm object 8 pixels across
+            camera_resolution: (160, 120),
+            camera_noise: 0.001,
+        }
     }
 }
 
@@ -61,6 +78,7 @@ impl TrialSettings {
                 "protocol.round_limit" => self.round_limit = *v as u32,
                 "strategy.noise_position" => self.noise.position = *v as f32,
                 "strategy.noise_yaw" => self.noise.yaw = *v as f32,
+                "strategy.observation" => self.observation = ObservationKind::from_code(*v),
                 _ => {}
             }
         }
@@ -154,11 +172,24 @@ impl TrialContext {
             Ok(status) => status,
             Err(Interrupt::Diverged(why)) => {
                 if std::env::var_os("MOG_DEBUG").is_some() {
-                    eprintln!("diverged: {why} in {:?} at t={:.3}", world.phase, world.time());
+                    let names: Vec<&str> = world.model().body_name.iter().map(|n| n.as_str()).collect();
+                    eprintln!("diverged: {why} in {:?} at t={:.3} (bodies: {})", world.phase, world.time(), names[names.len().saturating_sub(20)..].join(", "));
                 }
                 TrialStatus::Diverged
             }
-            Err(Interrupt::OutOfTime) => TrialStatus::RoundLimit,
+            Err(Interrupt::OutOfTime) => {
+                // the state is sound: say what the bins hold when the time ran out
+                if spec.cell.protocol != Protocol::Opo {
+                    let layout = world.shared.layout;
+                    let count = |bin: &crate::scenes::BinDef| {
+                        world.objects().iter().filter(|&&b| bin.contains(world.state.body_position(world.model(), b))).count() as u32
+                    };
+                    let (delivered, in_source) = (count(&layout.target), count(&layout.source));
+                    record.q = delivered;
+                    record.lost = (world.objects().len() as u32).saturating_sub(delivered + in_source);
+                }
+                TrialStatus::RoundLimit
+            }
         };
         record.sim_steps = world.steps;
         record.rounds = record.round_records.len() as u32;
@@ -178,14 +209,28 @@ impl TrialContext {
 }
 
 fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
-    TrialRecord::empty(spec.clone(), settings.counting.name().into(), "poses".into(), TrialStatus::Ok)
+    TrialRecord::empty(spec.clone(), settings.counting.name().into(), settings.observation.name().into(), TrialStatus::Ok)
 }
 
 /// What the robot sees over the source (or target) bin before a round.
 fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
     let layout = &world.shared.layout;
     let bin = if from_target { &layout.target } else { &layout.source };
-    observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng)
+    let first = world.objects().first();
+    match (settings.observation, first) {
+        (ObservationKind::Depth, Some(&first)) => {
+            // the camera over the bin sees the scene's bodies, not the hand waiting above it;
+            // its noise draws from a stream of its own
+            let (width, height) = settings.camera_resolution;
+            let camera = DepthCamera::over(bin).with_resolution(width, height).with_noise(settings.camera_noise);
+            let scene = world.shared.scene.range();
+            let image = camera.render_filtered(world.model(), &world.state, |b| scene.contains(&b), &mut Rng::new(rng.next_u64()));
+            // the robot knows which object type it picks
+            let hint = ObjectHint::of(&world.model().body_shape[first as usize].def);
+            perceive(&image, &camera, bin, hint)
+        }
+        _ => observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng),
+    }
 }
 
 /// Plans a round over the source (or target) bin.
@@ -241,6 +286,7 @@ fn run_transfers(
         |w: &TrialWorld, bin: &crate::scenes::BinDef| w.objects().iter().filter(|&&b| bin.contains(w.state.body_position(w.model(), b))).count() as u32;
     record.strategy = "topdown".into();
     let mut round = 0;
+    let mut missed = Vec::new();
     loop {
         let delivered = inside(world, &layout.target);
         let in_source = inside(world, &layout.source);
@@ -265,15 +311,21 @@ fn run_transfers(
         } else {
             goal - delivered
         };
-        let Some((p, plan)) = choose_round(world, env, remaining.min(max_p(env)), returning, settings, rng) else {
+        let Some((p, plan)) = choose_round(world, env, remaining.min(max_p(env)), returning, &missed, settings, rng) else {
             record.q = delivered;
             record.lost = n - delivered - in_source;
             return Ok(TrialStatus::Infeasible);
         };
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting)?;
-        outcome.record.t_transfer = transfer(world, to.centre, to.wall_height, home)?;
+        // an empty hand has nothing to carry: it lets go and goes home (still timed as the
+        // round's transfer)
+        let to_centre = if outcome.held.is_empty() { from.centre } else { to.centre };
+        outcome.record.t_transfer = transfer(world, to_centre, to.wall_height.max(from.wall_height), home)?;
         outcome.record.returning = returning;
+        if outcome.held.is_empty() {
+            missed.push(plan.position.truncate());
+        }
         if returning {
             record.returned += outcome.record.q;
         }
@@ -296,10 +348,12 @@ fn choose_round(
     env: &strategies::HandEnvelope,
     most: u32,
     from_target: bool,
+    missed: &[glam::Vec2],
     settings: &TrialSettings,
     rng: &mut Rng,
 ) -> Option<(u32, strategies::GraspPlan)> {
-    let observation = observe_bin(world, from_target, settings, rng);
+    let mut observation = observe_bin(world, from_target, settings, rng);
+    observation.missed = missed.to_vec();
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
         let plan = strategies::default_for(env, p).plan(&observation, env, p);

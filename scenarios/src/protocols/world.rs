@@ -118,6 +118,23 @@ impl<'a> TrialWorld<'a> {
         self.last = self.hand.before_step(model, &mut self.state);
         engine::step(model, &mut self.state, self.ws);
         self.steps += 1;
+        if std::env::var_os("MOG_TRACE_FAST").is_some() {
+            for (i, v) in self.state.body_velocity.iter().enumerate() {
+                if v.length() > 2.0 {
+                    let joints: Vec<String> =
+                        self.hand.hand().joint_readings(&self.state).iter().map(|j| format!("{:.2}/{:.2}/{:.1}", j.position, j.effort, j.velocity)).collect();
+                    eprintln!(
+                        "t={:.3} {:?} {} v={:.1} grip {:?} joints {}",
+                        self.state.time,
+                        self.phase,
+                        model.body_name[i],
+                        v.length(),
+                        self.last.grip,
+                        joints.join(" ")
+                    );
+                }
+            }
+        }
         self.profile.phases[self.phase as usize] += clock.elapsed().as_secs_f64();
         if !self.state.status.is_running() {
             return Err(Interrupt::Diverged(self.state.status.to_string()));

@@ -3,8 +3,10 @@
 //! Two workers asking for the same key at once do not both settle it: the first builds while
 //! the second waits on the same slot (a `OnceLock` per key); different keys build in
 //! parallel. Errors are cached too, so a scene that cannot be built fails fast for every trial
-//! that asks. The cache never evicts; `clear` empties it (a sweep clears between cells when
-//! memory matters: a settled 30-object pile holds a model and a state, some 50 kB).
+//! that asks. The cache holds at most `capacity` scenes (a settled 30-object pile holds a model
+//! and a state, some 50 kB) and evicts the least recently used one beyond that, so a sweep's
+//! memory stays flat however many scene seeds it meets. Evicting changes no result: a scene
+//! asked for again is settled again, to the same bits.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -44,11 +46,22 @@ impl SceneKey {
 
 type Slot = Arc<OnceLock<Result<Arc<SettledScene>, SceneBuildError>>>;
 
-#[derive(Default)]
+/// scenes a cache holds by default (some 13 MB of 30-object piles)
+pub const SCENE_CACHE_CAPACITY: usize = 256;
+
 pub struct SceneCache {
-    slots: Mutex<HashMap<SceneKey, Slot>>,
+    /// each scene with the tick of its last use
+    slots: Mutex<HashMap<SceneKey, (Slot, u64)>>,
+    capacity: usize,
+    tick: AtomicU64,
     hits: AtomicU64,
     misses: AtomicU64,
+}
+
+impl Default for SceneCache {
+    fn default() -> Self {
+        SceneCache::with_capacity(SCENE_CACHE_CAPACITY)
+    }
 }
 
 impl SceneCache {
@@ -56,11 +69,26 @@ impl SceneCache {
         SceneCache::default()
     }
 
+    /// A cache that holds at most `capacity` scenes (at least one).
+    pub fn with_capacity(capacity: usize) -> SceneCache {
+        SceneCache { slots: Mutex::new(HashMap::new()), capacity: capacity.max(1), tick: AtomicU64::new(0), hits: AtomicU64::new(0), misses: AtomicU64::new(0) }
+    }
+
     /// The settled scene of `spec`, built on first use.
     pub fn get(&self, spec: &SceneSpec) -> Result<Arc<SettledScene>, SceneBuildError> {
         let slot = {
             let mut slots = self.slots.lock().unwrap_or_else(|e| e.into_inner());
-            slots.entry(spec.key()).or_default().clone()
+            let now = self.tick.fetch_add(1, Ordering::Relaxed);
+            let entry = slots.entry(spec.key()).or_default();
+            entry.1 = now;
+            let slot = entry.0.clone();
+            if slots.len() > self.capacity {
+                // the least recently used goes; ticks are unique, so which one is fixed
+                if let Some(oldest) = slots.iter().min_by_key(|(_, (_, used))| *used).map(|(k, _)| k.clone()) {
+                    slots.remove(&oldest);
+                }
+            }
+            slot
         };
         let mut built = false;
         let result = slot.get_or_init(|| {

@@ -46,6 +46,9 @@ pub struct Observation {
     pub rim: f32,
     /// "poses" (a pose estimator) or "depth"
     pub kind: &'static str,
+    /// where earlier rounds of this trial closed on nothing (grasp centres in the plane): a
+    /// strategy may try elsewhere first, as a robot that remembers its misses would
+    pub missed: Vec<glam::Vec2>,
 }
 
 /// The closing volume of a hand, as a planner needs it: a box below the TCP that the fingers

@@ -41,5 +41,5 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
         let yaw = Quat::from_rotation_z(rng.gaussian(0.0, noise.yaw as f64) as f32);
         seen.push(ObservedObject { position: position + jitter, rotation: yaw * rotation, half_extents: half });
     }
-    Observation { objects: seen, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: "poses" }
+    Observation { objects: seen, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: "poses", missed: Vec::new() }
 }

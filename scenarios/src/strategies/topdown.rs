@@ -164,12 +164,17 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     Some((plan, span))
 }
 
-/// How a plan ranks among candidates, best highest: feasible, then clear of the walls, then
-/// with nothing under its fingers.
-fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> (bool, bool, bool) {
+/// how near an earlier miss a grasp counts as the same grasp again [m]
+const MISS_RADIUS: f32 = 0.01;
+
+/// How a plan ranks among candidates, best highest: not where an earlier round missed, then
+/// feasible, then clear of the walls, then with nothing under its fingers.
+fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> (bool, bool, bool, bool) {
+    let at = plan.position.truncate();
     (
+        !obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS),
         plan.feasible,
-        clear_of_walls(obs, hand, plan.position.truncate(), plan.yaw, plan.opening),
+        clear_of_walls(obs, hand, at, plan.yaw, plan.opening),
         under_fingers(obs, hand, plan.position, plan.yaw, plan.opening) == 0,
     )
 }
