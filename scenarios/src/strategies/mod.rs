@@ -7,9 +7,11 @@
 //! hand's `HandEnvelope`; it never reads the simulator's state.
 
 mod observe;
+mod perceive;
 mod topdown;
 
 pub use observe::{observe, ObservationNoise};
+pub use perceive::{perceive, segment, ObjectHint, ObservationKind, Segment};
 pub use topdown::{SinglePick, TopDown};
 
 use engine::{Quat, Vec3};
