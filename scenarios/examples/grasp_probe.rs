@@ -69,7 +69,7 @@ fn main() {
             trace(&mut world, &env, &plan, nearest.position);
             continue;
         }
-        match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported) {
+        match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported, &mut rng) {
             Ok(out) => {
                 ok += (out.record.q == 1) as u32;
                 println!(

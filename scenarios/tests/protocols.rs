@@ -114,3 +114,22 @@ fn a_parallel_gripper_holds_two_far_more_often_than_four() {
     let (two, four) = (osr(2), osr(4));
     assert!(two >= four + 6, "OSR at p = 2: {two}/40, at p = 4: {four}/40");
 }
+
+/// The lab's Barrett routine, selected by `strategy = "barrett_paper"`: recorded as such,
+/// reproducible from the seed, and it picks cubes (18 of these 20 when written).
+#[test]
+fn the_lab_barrett_routine_runs_as_its_own_strategy() {
+    let ctx = TrialContext::new();
+    let paper = |t: u32| {
+        let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t);
+        s.overrides = vec![("scene.n_objects".into(), 6.0), ("strategy.name".into(), 1.0)];
+        s
+    };
+    let records: Vec<TrialRecord> = (0..20).map(|t| run(&ctx, &paper(t))).collect();
+    assert!(records.iter().all(|r| r.strategy == "barrett_paper"), "{:?}", records.iter().map(|r| &r.strategy).collect::<Vec<_>>());
+    let ok = records.iter().filter(|r| r.success).count();
+    println!("barrett_paper single picks: {ok}/20");
+    assert!(ok >= 14, "the lab's routine picked a single cube in {ok} of 20 trials");
+    let again = run(&ctx, &paper(3));
+    assert_eq!((again.q, again.t_grasp, again.sim_steps), (records[3].q, records[3].t_grasp, records[3].sim_steps));
+}

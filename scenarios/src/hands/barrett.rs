@@ -365,13 +365,72 @@ struct FingerState {
     distal_count: u32,
 }
 
-#[derive(Copy, Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 enum Mode {
     /// to a proximal angle [rad]
     Open {
         angle: f32,
     },
     Closing,
+    /// the lab's stochastic finger routine
+    Stepping(Box<Stepping>),
+}
+
+/// The benchmark authors' Barrett grasp routine (HANDS.md, "The lab's own Barrett grasp
+/// routine"): every tick each inner joint steps +`step` with probability `p_forward`, 0 with
+/// `p_hold`, -`step` otherwise, its outer joint a third of that; an inner joint stops once its
+/// torque passes a threshold drawn per trial from `inner_thresholds`, an outer one once its
+/// inner has stopped and its own torque passes one drawn from `outer_thresholds`; the routine
+/// ends when the steps of a tick sum to under `quiet_sum` for more than `quiet_ticks` ticks, or
+/// after `max_ticks`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct SteppingRoutine {
+    /// [s] [assumption] CoppeliaSim's default 50 ms simulation step, one control tick each
+    pub tick: f32,
+    /// [rad]
+    pub step: f32,
+    pub p_forward: f64,
+    pub p_hold: f64,
+    /// [N m] [assumption] the simulator's force units read as N m for revolute joints
+    pub inner_thresholds: [f32; 5],
+    pub outer_thresholds: [f32; 3],
+    /// [rad]
+    pub quiet_sum: f32,
+    pub quiet_ticks: u32,
+    pub max_ticks: u32,
+}
+
+impl Default for SteppingRoutine {
+    fn default() -> Self {
+        SteppingRoutine {
+            tick: 0.05,
+            step: 3f32.to_radians(),
+            p_forward: 0.7,
+            p_hold: 0.2,
+            inner_thresholds: [0.8, 0.9, 1.0, 1.1, 1.2],
+            outer_thresholds: [0.1, 0.2, 0.3],
+            quiet_sum: 2f32.to_radians(),
+            quiet_ticks: 4,
+            max_ticks: 50,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Stepping {
+    routine: SteppingRoutine,
+    rng: crate::rng::Rng,
+    inner_threshold: f32,
+    outer_threshold: f32,
+    /// joint targets, fingers 1, 2, 3 (None until the first step reads where they are)
+    inner: Option<[f32; 3]>,
+    outer: [f32; 3],
+    inner_stopped: [bool; 3],
+    outer_stopped: [bool; 3],
+    ticks: u32,
+    quiet: u32,
+    next_tick: f64,
+    done: bool,
 }
 
 /// The hand's per-trial controller state.
@@ -411,6 +470,32 @@ impl BarrettFingers {
         Ok(())
     }
 
+    /// Starts the lab's stochastic routine from where the fingers are, its thresholds and
+    /// steps drawn from `seed`.
+    pub fn step_close(&mut self, routine: SteppingRoutine, seed: u64) -> Result<(), HandError> {
+        if !(routine.tick > 0.0 && routine.step > 0.0 && routine.max_ticks > 0) {
+            return Err(HandError(format!("stepping routine: tick, step and max_ticks must be positive, got {routine:?}")));
+        }
+        let mut rng = crate::rng::Rng::new(seed);
+        let inner_threshold = routine.inner_thresholds[rng.below(routine.inner_thresholds.len() as u64) as usize];
+        let outer_threshold = routine.outer_thresholds[rng.below(routine.outer_thresholds.len() as u64) as usize];
+        self.mode = Mode::Stepping(Box::new(Stepping {
+            routine,
+            rng,
+            inner_threshold,
+            outer_threshold,
+            inner: None,
+            outer: [0.0; 3],
+            inner_stopped: [false; 3],
+            outer_stopped: [false; 3],
+            ticks: 0,
+            quiet: 0,
+            next_tick: f64::NEG_INFINITY,
+            done: false,
+        }));
+        Ok(())
+    }
+
     pub fn set_spread(&mut self, p: &BarrettParams, angle: f32) -> Result<(), HandError> {
         self.spread = within("spread", angle, 0.0, p.drive.spread_max, "rad (the barrett_bh8 spread)").map(|_| angle).map_err(HandError)?;
         Ok(())
@@ -424,8 +509,59 @@ impl BarrettFingers {
             layout.spread[0],
             MotorCommand::PositionLimited { target: self.spread, max_speed: d.spread_speed, max_effort: d.spread_torque },
         );
-        match self.mode {
+        match &mut self.mode {
+            Mode::Stepping(run) => {
+                if run.inner.is_none() {
+                    run.inner = Some(std::array::from_fn(|k| state.joint_position[layout.proximal[k] as usize]));
+                    run.outer = std::array::from_fn(|k| state.joint_position[layout.distal[k] as usize]);
+                    run.next_tick = state.time;
+                }
+                if !run.done && state.time + 1e-9 >= run.next_tick {
+                    run.next_tick += run.routine.tick as f64;
+                    let r = run.routine;
+                    let inner = run.inner.as_mut().expect("set above");
+                    let mut moved = 0.0;
+                    for k in 0..3 {
+                        let (jp, jd) = (layout.proximal[k] as usize, layout.distal[k] as usize);
+                        run.inner_stopped[k] |= state.joint_motor_effort[jp].abs() > run.inner_threshold;
+                        run.outer_stopped[k] |= run.inner_stopped[k] && state.joint_motor_effort[jd].abs() > run.outer_threshold;
+                        let u = run.rng.f64();
+                        let step = if u < r.p_forward {
+                            r.step
+                        } else if u < r.p_forward + r.p_hold {
+                            0.0
+                        } else {
+                            -r.step
+                        };
+                        if !run.inner_stopped[k] {
+                            let next = (inner[k] + step).clamp(0.0, d.proximal_max);
+                            moved += (next - inner[k]).abs();
+                            inner[k] = next;
+                        }
+                        if !run.outer_stopped[k] {
+                            let next = (run.outer[k] + step / 3.0).clamp(0.0, d.distal_max);
+                            moved += (next - run.outer[k]).abs();
+                            run.outer[k] = next;
+                        }
+                    }
+                    run.ticks += 1;
+                    run.quiet = if moved < r.quiet_sum { run.quiet + 1 } else { 0 };
+                    run.done = run.quiet > r.quiet_ticks || run.ticks >= r.max_ticks;
+                }
+                let inner = run.inner.expect("set above");
+                for k in 0..3 {
+                    for (j, target, speed) in [(layout.proximal[k], inner[k], w), (layout.distal[k], run.outer[k], w * d.distal_ratio)] {
+                        state.set_joint_motor(model, j, MotorCommand::PositionLimited { target, max_speed: speed, max_effort: d.hold_torque });
+                    }
+                }
+                match (run.done, run.inner_stopped.iter().any(|&s| s)) {
+                    (false, _) => Grip::Closing,
+                    (true, true) => Grip::Stalled,
+                    (true, false) => Grip::ClosedOnNothing,
+                }
+            }
             Mode::Open { angle } => {
+                let angle = *angle;
                 let targets = [angle, (d.distal_ratio * angle).min(d.distal_max)];
                 let mut there = true;
                 for k in 0..3 {

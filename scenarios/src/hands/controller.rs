@@ -164,6 +164,15 @@ impl HandController {
         }
     }
 
+    /// barrett_bh8 only: closes with the lab's stochastic routine (`SteppingRoutine`) from
+    /// where the fingers are, its draws seeded by `seed`.
+    pub fn step_close(&mut self, routine: super::SteppingRoutine, seed: u64) -> Result<(), HandError> {
+        match &mut self.fingers {
+            Fingers::Barrett(f) => f.step_close(routine, seed),
+            _ => Err(HandError(format!("step_close: the stepping routine is barrett_bh8's; this hand is {}", self.hand.params.name()))),
+        }
+    }
+
     /// barrett_bh8 only: turns fingers 1 and 2 to a spread angle [rad] in [0, pi].
     pub fn set_spread(&mut self, angle: f32) -> Result<(), HandError> {
         let hand = self.hand.clone();

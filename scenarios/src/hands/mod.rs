@@ -36,7 +36,7 @@ mod robotiq;
 mod script;
 mod softhand;
 
-pub use barrett::{BarrettDrive, BarrettGeometry, BarrettParams};
+pub use barrett::{BarrettDrive, BarrettGeometry, BarrettParams, SteppingRoutine};
 pub use controller::{Grip, HandController, HandStatus, Opening};
 pub use params::{ArmParams, HandMaterialParams};
 pub use robotiq::{RobotiqDrive, RobotiqGeometry, RobotiqParams};

@@ -29,7 +29,7 @@ use crate::objects::Catalogue;
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
 use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy};
-use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
+use crate::trial::{Protocol, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 /// Settings a sweep may override, by name, with their defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,6 +48,8 @@ pub struct TrialSettings {
     pub camera_resolution: (u32, u32),
     /// the depth camera's noise, standard deviation [m]
     pub camera_noise: f32,
+    /// the lab's Barrett routine (`strategy = "barrett_paper"`) instead of the planned grasp
+    pub barrett_paper: bool,
 }
 
 impl Default for TrialSettings {
@@ -62,11 +64,21 @@ impl Default for TrialSettings {
             // `DepthCamera::over`'s: 3.1 mm a pixel on the floor, a 25 mm object 8 pixels across
             camera_resolution: (160, 120),
             camera_noise: 0.001,
+            barrett_paper: false,
         }
     }
 }
 
 impl TrialSettings {
+    /// The strategy a round aiming at `p` uses under these settings.
+    pub fn strategy_for(&self, env: &strategies::HandEnvelope, p: u32) -> Box<dyn Strategy> {
+        if self.barrett_paper {
+            Box::new(strategies::BarrettPaper)
+        } else {
+            strategies::default_for(env, p)
+        }
+    }
+
     /// Applies the sweep's overrides (`TrialSpec::overrides`, keyed `<layer>.<name>` as
     /// `sweep::Setting::key` spells them; `object.*` go to the scene's objects). Word settings
     /// arrive as their index in `Setting::choices`.
@@ -79,6 +91,7 @@ impl TrialSettings {
                 "strategy.noise_position" => self.noise.position = *v as f32,
                 "strategy.noise_yaw" => self.noise.yaw = *v as f32,
                 "strategy.observation" => self.observation = ObservationKind::from_code(*v),
+                "strategy.name" => self.barrett_paper = *v == 1.0,
                 _ => {}
             }
         }
@@ -119,6 +132,11 @@ impl TrialContext {
         let mut scene = SceneSpec::new(object, spec.cell.scenario, spec.scene_seed).with_params(params);
         if settings.n_objects > 0 {
             scene = scene.with_count(settings.n_objects);
+        } else if spec.cell.protocol == Protocol::Apt && spec.cell.scenario == Scenario::Pile {
+            // APT needs N_target objects and a margin (SPEC section 4); a surface holds what
+            // fits in one layer
+            let count = scene.n_objects.max(spec.cell.target + 5);
+            scene = scene.with_count(count);
         }
         self.scenes.get(&scene).map_err(|e| SetupError(e.to_string()))
     }
@@ -255,13 +273,13 @@ fn run_opo(
     record: &mut TrialRecord,
 ) -> Result<TrialStatus, Interrupt> {
     let p = spec.cell.target.max(1);
-    let strategy = strategies::default_for(env, p);
+    let strategy = settings.strategy_for(env, p);
     record.strategy = strategy.name().into();
     let Some(plan) = plan_round(world, strategy.as_ref(), env, p, false, settings, rng) else {
         return Ok(TrialStatus::Infeasible);
     };
     let rim = world.shared.layout.source.wall_height;
-    let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting)?;
+    let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting, rng)?;
     record.q = outcome.record.q;
     record.success = outcome.record.q == p;
     record.round_records.push(outcome.record);
@@ -284,7 +302,7 @@ fn run_transfers(
     let limit = if settings.round_limit > 0 { settings.round_limit } else { 3 * n.max(goal) };
     let inside =
         |w: &TrialWorld, bin: &crate::scenes::BinDef| w.objects().iter().filter(|&&b| bin.contains(w.state.body_position(w.model(), b))).count() as u32;
-    record.strategy = "topdown".into();
+    record.strategy = if settings.barrett_paper { "barrett_paper" } else { "topdown" }.into();
     let mut round = 0;
     let mut missed = Vec::new();
     loop {
@@ -317,7 +335,7 @@ fn run_transfers(
             return Ok(TrialStatus::Infeasible);
         };
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
-        let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting)?;
+        let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
         // round's transfer)
         let to_centre = if outcome.held.is_empty() { from.centre } else { to.centre };
@@ -356,7 +374,7 @@ fn choose_round(
     observation.missed = missed.to_vec();
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
-        let plan = strategies::default_for(env, p).plan(&observation, env, p);
+        let plan = settings.strategy_for(env, p).plan(&observation, env, p);
         match plan {
             Some(plan) if plan.feasible => return Some((p, plan)),
             Some(plan) if p == 1 => fallback = Some((1, plan)),

@@ -8,7 +8,8 @@ use engine::{BodyId, Vec3};
 
 use super::count::{held, Counting};
 use super::world::{Interrupt, Phase, TrialWorld};
-use crate::hands::{Grip, Opening};
+use crate::hands::{Grip, Opening, SteppingRoutine};
+use crate::rng::Rng;
 use crate::strategies::{GraspPlan, HandEnvelope};
 use crate::trial::RoundRecord;
 
@@ -46,6 +47,7 @@ pub fn opo_round(
     round: u32,
     rim: f32,
     counting: Counting,
+    rng: &mut Rng,
 ) -> Result<RoundOutcome, Interrupt> {
     let t0 = world.time();
     let target = plan.position;
@@ -55,6 +57,9 @@ pub fn opo_round(
 
     // approach: over the grasp, open, descend
     world.phase = Phase::Approach;
+    if env.hand == "barrett_bh8" {
+        world.hand.set_spread(plan.spread).map_err(|e| Interrupt::Diverged(e.0))?;
+    }
     world.hand.open(opening_for(env, plan)).map_err(|e| Interrupt::Diverged(e.0))?;
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
@@ -63,7 +68,11 @@ pub fn opo_round(
 
     // grasp (and re-grasp)
     world.phase = Phase::Grasp;
-    world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
+    if plan.stepping {
+        world.hand.step_close(SteppingRoutine::default(), rng.next_u64()).map_err(|e| Interrupt::Diverged(e.0))?;
+    } else {
+        world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
+    }
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     if plan.regrasp {
         // open slightly and close again: loose extras fall away

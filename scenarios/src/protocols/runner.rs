@@ -4,7 +4,7 @@ use engine::Workspace;
 
 use super::TrialContext;
 use crate::hands::HandParams;
-use crate::strategies::{default_for, envelope};
+use crate::strategies::envelope;
 use crate::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
 
 /// Runs trials through the OPO, APT and PTA protocols with the built-in strategies.
@@ -36,10 +36,11 @@ impl TrialRunner for ProtocolRunner {
         for cell in sweep.cells() {
             let Ok(hand) = HandParams::builtin(&cell.key.hand) else { continue };
             let env = envelope(&hand);
-            let strategy = default_for(&env, cell.key.target.max(1));
+            let settings = crate::protocols::TrialSettings::default().apply(&cell.settings);
+            let strategy = settings.strategy_for(&env, cell.key.target.max(1));
             if let Some(reason) = strategy.unsuitable(&env, cell.key.scenario) {
-                if !skipped.iter().any(|s: &SkippedCell| s.cell == cell.key) {
-                    skipped.push(SkippedCell { cell: cell.key.clone(), reason });
+                if !skipped.iter().any(|s: &SkippedCell| s.cell == cell.key && s.variant.is_none_or(|v| v == cell.variant)) {
+                    skipped.push(SkippedCell { cell: cell.key.clone(), reason, variant: Some(cell.variant) });
                 }
             }
         }

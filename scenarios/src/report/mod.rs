@@ -23,7 +23,7 @@ use parquet::arrow::ProjectionMask;
 use crate::metrics::{counts_status, CellAccumulator, CellMetrics, Estimate, Moments, SopCalibration, TrialOutcome};
 use crate::output::{SummaryRow, TableWriter};
 use crate::sweep::dataset::{self, Manifest};
-use crate::sweep::{file_metadata, key_text, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
+use crate::sweep::{file_metadata, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
 use crate::trial::{Protocol, TrialStatus};
 
 /// Per-cell accumulator over the trials of the cell.
@@ -111,7 +111,7 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
             let [t_approach, t_grasp, t_lift, t_transfer] = a.phases.map(|m| m.mean());
             CellSummary {
                 cell: cell.clone(),
-                skip_reason: skipped.get(key_text(&cell.key).as_str()).map(|s| s.to_string()).unwrap_or_default(),
+                skip_reason: skipped.get(dataset::skipped_key_text(cell).as_str()).map(|s| s.to_string()).unwrap_or_default(),
                 n_trials: a.n_trials,
                 times: [t_approach, t_grasp, t_lift, metrics.t_opo.value, t_transfer, metrics.t_total.value],
                 metrics,

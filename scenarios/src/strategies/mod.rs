@@ -12,7 +12,7 @@ mod topdown;
 
 pub use observe::{observe, ObservationNoise};
 pub use perceive::{perceive, segment, ObjectHint, ObservationKind, Segment};
-pub use topdown::{SinglePick, TopDown};
+pub use topdown::{BarrettPaper, SinglePick, TopDown};
 
 use engine::{Quat, Vec3};
 
@@ -165,6 +165,11 @@ pub struct GraspPlan {
     pub regrasp: bool,
     /// softhand2: the pre-shaping synergy in [-1, 1] the hand opens to before closing
     pub preshape: f32,
+    /// barrett_bh8: the spread of fingers 1 and 2 before the approach [rad]
+    pub spread: f32,
+    /// barrett_bh8: close with the lab's stochastic finger routine instead of the force-capped
+    /// close
+    pub stepping: bool,
 }
 
 /// The interface every planner implements.
@@ -178,13 +183,14 @@ pub trait Strategy: Send + Sync {
 }
 
 /// The names of the built-in strategies.
-pub const STRATEGY_NAMES: [&str; 2] = ["topdown", "sop"];
+pub const STRATEGY_NAMES: [&str; 3] = ["topdown", "sop", "barrett_paper"];
 
 /// A built-in strategy by name.
 pub fn builtin(name: &str) -> Option<Box<dyn Strategy>> {
     match name {
         "topdown" => Some(Box::new(TopDown::default())),
         "sop" => Some(Box::new(SinglePick::default())),
+        "barrett_paper" => Some(Box::new(BarrettPaper::default())),
         _ => None,
     }
 }

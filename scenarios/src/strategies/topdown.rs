@@ -28,6 +28,41 @@ pub struct TopDown;
 #[derive(Clone, Debug, Default)]
 pub struct SinglePick;
 
+/// The benchmark authors' Barrett routine (HANDS.md) as a strategy: the planned place, depth
+/// and opening for the target (as `TopDown`, or `SinglePick` for p = 1), then the seeded
+/// stochastic finger steps (`hands::SteppingRoutine`) instead of a force-capped close.
+///
+/// Departure: the lab's hard-coded pre-grasp spreads the fingers 120 degrees (the real hand's
+/// total spread; fingers 1, 2 and 3 then stand 120 degrees apart, 60 degrees of this model's
+/// joint). The planner's hand envelope is that of spread 0 (fingers 1 and 2 beside each other
+/// facing finger 3), and a tripod placed by it picked 1 cube in 20, so the routine runs at
+/// spread 0 here; `BARRETT_PAPER_SPREAD` is the place to change that once the envelope knows
+/// the tripod.
+#[derive(Clone, Debug, Default)]
+pub struct BarrettPaper;
+
+/// the spread of fingers 1 and 2 the routine closes with [rad]
+pub const BARRETT_PAPER_SPREAD: f32 = 0.0;
+
+impl Strategy for BarrettPaper {
+    fn name(&self) -> &'static str {
+        "barrett_paper"
+    }
+
+    fn unsuitable(&self, hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
+        (hand.hand != "barrett_bh8").then(|| format!("barrett_paper is the lab's routine for barrett_bh8, not {}", hand.hand))
+    }
+
+    fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
+        best_plan(observation, hand, p.max(1)).map(|mut plan| {
+            plan.regrasp = false;
+            plan.spread = BARRETT_PAPER_SPREAD;
+            plan.stepping = true;
+            plan
+        })
+    }
+}
+
 fn top_layer(obs: &Observation) -> Vec<usize> {
     let Some(highest) = obs.objects.iter().map(|o| o.top()).reduce(f32::max) else { return Vec::new() };
     let mut layer: Vec<usize> = (0..obs.objects.len()).filter(|&i| obs.objects[i].top() > highest - obs.objects[i].half_extents.z).collect();
@@ -160,6 +195,8 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         force: hand.grip_force,
         regrasp: hand.can_regrasp && p > 1,
         preshape: 0.0,
+        spread: 0.0,
+        stepping: false,
     };
     Some((plan, span))
 }

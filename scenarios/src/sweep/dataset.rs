@@ -319,12 +319,21 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
     std::fs::rename(&tmp, path).map_err(|e| io(path, e))
 }
 
+/// How the manifest names a skipped cell: its key, and its variant when the sweep has several.
+pub fn skipped_key_text(cell: &super::file::Cell) -> String {
+    if cell.settings.is_empty() {
+        key_text(&cell.key)
+    } else {
+        format!("{} variant {}", key_text(&cell.key), cell.variant)
+    }
+}
+
 /// The manifest entries for skipped cells.
 pub fn skipped_entries(plan: &Plan) -> Vec<SkippedEntry> {
     let mut out: Vec<SkippedEntry> = Vec::new();
     for (cell, reason) in plan.cells.iter().zip(&plan.skipped) {
         if let Some(reason) = reason {
-            let cell = key_text(&cell.key);
+            let cell = skipped_key_text(cell);
             if out.last().map(|e| e.cell != cell).unwrap_or(true) {
                 out.push(SkippedEntry { cell, reason: reason.clone() });
             }

@@ -134,7 +134,7 @@ mod tests {
     #[test]
     fn skipped_and_already_done_trials_take_no_time() {
         let sweep = Sweep::from_toml("t", SWEEP).unwrap();
-        let skipped = [crate::sweep::SkippedCell { cell: sweep.cells()[2].key.clone(), reason: "test".into() }];
+        let skipped = [crate::sweep::SkippedCell { cell: sweep.cells()[2].key.clone(), reason: "test".into(), variant: None }];
         let plan = Plan::new(&sweep, &skipped);
         // a resumed shard: the first 5 OPO trials are done
         let mut eta = Eta::new(&plan, 5..plan.total(), 1);

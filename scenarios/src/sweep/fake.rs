@@ -61,7 +61,9 @@ impl TrialRunner for FakeRunner {
     fn validate(&self, sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         check_sweep(sweep)?;
         let cells = sweep.cells().into_iter().filter(|c| c.variant == 0);
-        Ok(cells.filter_map(|c| names::hand_scenario(&c.key.hand, c.key.scenario).err().map(|reason| SkippedCell { cell: c.key, reason })).collect())
+        Ok(cells
+            .filter_map(|c| names::hand_scenario(&c.key.hand, c.key.scenario).err().map(|reason| SkippedCell { cell: c.key, reason, variant: None }))
+            .collect())
     }
 
     fn name(&self) -> &str {
@@ -171,7 +173,7 @@ pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>)
         spec: spec.clone(),
         strategy: label.to_string(),
         counting: word_setting(&spec.overrides, Setting::Counting, "supported").to_string(),
-        observation: word_setting(&spec.overrides, Setting::Observation, "depth").to_string(),
+        observation: word_setting(&spec.overrides, Setting::Observation, "poses").to_string(),
         n_objects,
         q,
         success,

@@ -74,7 +74,8 @@ impl Plan {
     /// The plan of `sweep`, with the cells a runner cannot do marked skipped.
     pub fn new(sweep: &Sweep, skipped: &[SkippedCell]) -> Plan {
         let cells = sweep.cells();
-        let skipped = cells.iter().map(|c| skipped.iter().find(|s| s.cell == c.key).map(|s| s.reason.clone())).collect();
+        let skipped =
+            cells.iter().map(|c| skipped.iter().find(|s| s.cell == c.key && s.variant.is_none_or(|v| v == c.variant)).map(|s| s.reason.clone())).collect();
         Plan { seed: sweep.seed, trials: sweep.trials, cells, skipped }
     }
 

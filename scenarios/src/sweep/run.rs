@@ -333,7 +333,7 @@ fn write_in_order(
 /// The record of a trial whose cell is skipped: zeros, `feasible` false, status `skipped`.
 pub fn skipped_record(spec: TrialSpec) -> TrialRecord {
     let counting = word_setting(&spec.overrides, Setting::Counting, "supported").to_string();
-    let observation = word_setting(&spec.overrides, Setting::Observation, "depth").to_string();
+    let observation = word_setting(&spec.overrides, Setting::Observation, "poses").to_string();
     TrialRecord::empty(spec, counting, observation, TrialStatus::Skipped)
 }
 

@@ -42,6 +42,8 @@ pub trait TrialRunner: Sync {
 pub struct SkippedCell {
     pub cell: CellKey,
     pub reason: String,
+    /// the `[overrides]` variant skipped (`None`: every variant of the cell)
+    pub variant: Option<u32>,
 }
 
 /// Objects in a cell's scene when the sweep does not set `n_objects`: the scene's default for

@@ -28,10 +28,13 @@ pub enum Setting {
     NoisePosition,
     /// standard deviation of the pose observation's yaw noise [rad]
     NoiseYaw,
+    /// the grasp strategy: "planned" (the baselines of SPEC section 6) or "barrett_paper" (the
+    /// lab's stochastic Barrett routine, barrett_bh8 only)
+    Strategy,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 9] = [
+    pub const ALL: [Setting; 10] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -41,6 +44,7 @@ impl Setting {
         Setting::RoundLimit,
         Setting::NoisePosition,
         Setting::NoiseYaw,
+        Setting::Strategy,
     ];
 
     pub fn name(self) -> &'static str {
@@ -54,6 +58,7 @@ impl Setting {
             Setting::RoundLimit => "round_limit",
             Setting::NoisePosition => "noise_position",
             Setting::NoiseYaw => "noise_yaw",
+            Setting::Strategy => "strategy",
         }
     }
 
@@ -73,6 +78,7 @@ impl Setting {
             Setting::RoundLimit => "protocol.round_limit",
             Setting::NoisePosition => "strategy.noise_position",
             Setting::NoiseYaw => "strategy.noise_yaw",
+            Setting::Strategy => "strategy.name",
         }
     }
 
@@ -85,6 +91,7 @@ impl Setting {
         match self {
             Setting::Counting => &["supported", "height"],
             Setting::Observation => &["depth", "poses"],
+            Setting::Strategy => &["planned", "barrett_paper"],
             _ => &[],
         }
     }
@@ -95,12 +102,15 @@ impl Setting {
             Setting::Friction => "friction coefficient of the objects, > 0 (catalogue default 0.5)",
             Setting::Density => "object density [kg/m^3], > 0 (catalogue default 1000)",
             Setting::Restitution => "object coefficient of restitution, 0 to 1 (catalogue default)",
-            Setting::NObjects => "objects in the scene, an integer >= 1 (default: pile 30, surface 12, APT at least N_target + 5)",
+            Setting::NObjects => {
+                "objects in the scene, an integer >= 1 (default: pile 30, surface 12 (fewer for large objects); an APT pile at least N_target + 5)"
+            }
             Setting::Counting => "rule counting q: \"supported\" (SPEC, default) or \"height\"",
-            Setting::Observation => "what the strategy sees: \"depth\" (camera, default) or \"poses\"",
+            Setting::Observation => "what the strategy sees: \"poses\" (a pose estimator, default) or \"depth\" (the camera)",
             Setting::RoundLimit => "most rounds of an APT or PTA trial, an integer >= 1 (default: three per object)",
             Setting::NoisePosition => "pose observation position noise, standard deviation [m], >= 0",
             Setting::NoiseYaw => "pose observation yaw noise, standard deviation [rad], >= 0",
+            Setting::Strategy => "grasp strategy: \"planned\" (default) or \"barrett_paper\" (the lab's Barrett routine; other hands skip)",
         }
     }
 
@@ -137,7 +147,7 @@ impl Setting {
                 toml::Value::Integer(i) => Err(format!("n_objects = {i} must be between 1 and 10000")),
                 _ => Err(format!("n_objects must be an integer, not {}", value.type_str())),
             },
-            Setting::Counting | Setting::Observation => {
+            Setting::Counting | Setting::Observation | Setting::Strategy => {
                 let choices = self.choices();
                 let quoted = choices.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(" or ");
                 match value.as_str() {

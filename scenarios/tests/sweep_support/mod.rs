@@ -135,7 +135,7 @@ impl TrialRunner for SeedRunner {
     fn validate(&self, sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         check_sweep(sweep)?;
         let soft_piles = sweep.cells().into_iter().filter(|c| c.variant == 0 && c.key.hand == "softhand2" && c.key.scenario == Scenario::Pile);
-        Ok(soft_piles.map(|c| SkippedCell { cell: c.key, reason: "the test double keeps softhand2 to surfaces".into() }).collect())
+        Ok(soft_piles.map(|c| SkippedCell { cell: c.key, reason: "the test double keeps softhand2 to surfaces".into(), variant: None }).collect())
     }
 
     fn name(&self) -> &str {
