@@ -119,7 +119,7 @@ fn robotiq_cube_scene_lifts_the_cube() {
 fn barrett_sphere_scene_lifts_the_sphere() {
     let out = lifts("barrett_sphere", "5", "sphere", 0.02, 0.15);
     let j = Table::read(&out.join("joints.parquet"));
-    assert_eq!(j.rows(), 8 * (2500 / 10 + 1), "spread 1 and 2, three proximal and three distal joints");
+    assert_eq!(j.rows(), 9 * (2500 / 10 + 1), "spread 1 and 2, finger 3's fixed mount, three proximal and three distal joints");
     std::fs::remove_dir_all(&out).unwrap();
 }
 

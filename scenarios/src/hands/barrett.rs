@@ -292,7 +292,24 @@ pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placemen
         spread[k] = add_joint(builder, &format!("spread_{}", k + 1), def);
         bases.push(knuckle);
     }
-    bases.push(palm);
+    // finger 3's base: a knuckle fixed to the palm, like the spreading ones. A light finger
+    // jointed straight to the kinematic palm shook loose (hundreds of rad/s) when the palm
+    // turned while the finger was closed at its limits; through a dynamic base it stays put.
+    let knuckle_3 = {
+        let half = Vec3::new(g.link_half_width, 0.5 * g.finger_radius + g.link_half_width, 0.5 * h);
+        let centre = face + Vec3::new(0.0, 0.5 * g.finger_radius, -0.5 * h);
+        let knuckle = body(builder, "knuckle_3", half, g.knuckle_mass, (centre, Quat::IDENTITY), false);
+        builder.add_joint(joint(
+            format!("{name}/mount_3"),
+            JointKind::Fixed,
+            &palm,
+            &knuckle,
+            at.point(face + Vec3::new(0.0, 0.0, -0.5 * h)),
+            at.vector(Vec3::Z),
+        ));
+        knuckle
+    };
+    bases.push(knuckle_3);
     builder.add_coupling(CouplingDef {
         name: format!("{name}/spread"),
         driver: spread[0],
