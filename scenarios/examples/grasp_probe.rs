@@ -3,7 +3,7 @@
 //! (DZ: the TCP's height above the object's centre [m]).
 use scenarios::protocols::{opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
-use scenarios::strategies::{envelope, observe, ObservationNoise, SinglePick, Strategy};
+use scenarios::strategies::{envelope, observe, ObservationNoise};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 fn main() {
@@ -15,6 +15,9 @@ fn main() {
     let yaw_offset: f32 = arg(4, "0.0").parse().unwrap();
     let spread: f32 = arg(5, "0.0").parse().unwrap();
     let trials: u32 = arg(6, "10").parse().unwrap();
+    // P: objects to grasp (default 1); SCENARIO: surface (default) or pile
+    let p: u32 = std::env::var("P").map(|v| v.parse().unwrap()).unwrap_or(1);
+    let scenario = Scenario::from_name(&std::env::var("SCENARIO").unwrap_or_else(|_| "surface".into())).unwrap();
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin(&hand_name).unwrap();
     let env = envelope(&hand);
@@ -22,10 +25,10 @@ fn main() {
     for trial in 0..trials {
         let spec = TrialSpec {
             trial_id: trial as u64,
-            cell: CellKey { protocol: Protocol::Opo, hand: hand_name.clone(), object: object.clone(), scenario: Scenario::Surface, target: 1 },
+            cell: CellKey { protocol: Protocol::Opo, hand: hand_name.clone(), object: object.clone(), scenario, target: p },
             trial,
             seed: 1000 + trial as u64,
-            scene_seed: scene_seed(7, &object, Scenario::Surface, trial),
+            scene_seed: scene_seed(7, &object, scenario, trial),
             overrides: vec![],
         };
         let mut settings = TrialSettings::default();
@@ -36,7 +39,7 @@ fn main() {
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
         let mut rng = Rng::new(spec.seed);
         let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
-        let Some(mut plan) = SinglePick.plan(&obs, &env, 1) else { continue };
+        let Some(mut plan) = scenarios::strategies::default_for(&env, p).plan(&obs, &env, p) else { continue };
         let nearest = obs
             .objects
             .iter()
@@ -69,9 +72,9 @@ fn main() {
             trace(&mut world, &env, &plan, nearest.position);
             continue;
         }
-        match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported, &mut rng) {
+        match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng) {
             Ok(out) => {
-                ok += (out.record.q == 1) as u32;
+                ok += (out.record.q == p) as u32;
                 println!(
                     "trial {trial}: n {} feasible {} q {} tg {:.2} z {:.3} yaw {:.2} open {:.3}",
                     obs.objects.len(),
