@@ -382,9 +382,10 @@ mod tests {
         }
         assert!(p.angle_for_aperture(0.4).unwrap_err().starts_with("open: must be in [0, 0.314"));
         // the built fingertip of finger 3, turned to the meeting angle by forward kinematics,
-        // lands on the TCP; eight joints, eight links
+        // lands on the TCP; eight joints, nine links (three knuckles, finger 3's on a fixed
+        // mount that is not a hand joint)
         let (model, hand) = built("barrett_bh8", Vec3::ZERO, Quat::IDENTITY);
-        assert_eq!((hand.joints.len(), hand.links.len(), model.couplings.len()), (8, 8, 1));
+        assert_eq!((hand.joints.len(), hand.links.len(), model.couplings.len()), (8, 9, 1));
         assert!(hand.links.iter().filter(|l| l.fingertip).count() == 3);
     }
 
