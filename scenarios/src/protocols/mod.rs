@@ -199,10 +199,7 @@ impl TrialContext {
                 // the state is sound: say what the bins hold when the time ran out
                 if spec.cell.protocol != Protocol::Opo {
                     let layout = world.shared.layout;
-                    let count = |bin: &crate::scenes::BinDef| {
-                        world.objects().iter().filter(|&&b| bin.contains(world.state.body_position(world.model(), b))).count() as u32
-                    };
-                    let (delivered, in_source) = (count(&layout.target), count(&layout.source));
+                    let (delivered, in_source) = (world.objects_in(&layout.target), world.objects_in(&layout.source));
                     record.q = delivered;
                     record.lost = (world.objects().len() as u32).saturating_sub(delivered + in_source);
                 }
@@ -300,14 +297,12 @@ fn run_transfers(
     let n = world.objects().len() as u32;
     let goal = if all { n } else { spec.cell.target };
     let limit = if settings.round_limit > 0 { settings.round_limit } else { 3 * n.max(goal) };
-    let inside =
-        |w: &TrialWorld, bin: &crate::scenes::BinDef| w.objects().iter().filter(|&&b| bin.contains(w.state.body_position(w.model(), b))).count() as u32;
     record.strategy = if settings.barrett_paper { "barrett_paper" } else { "topdown" }.into();
     let mut round = 0;
     let mut missed = Vec::new();
     loop {
-        let delivered = inside(world, &layout.target);
-        let in_source = inside(world, &layout.source);
+        let delivered = world.objects_in(&layout.target);
+        let in_source = world.objects_in(&layout.source);
         // done?
         if all && in_source == 0 {
             break;
@@ -350,8 +345,8 @@ fn run_transfers(
         record.round_records.push(outcome.record);
         round += 1;
     }
-    let delivered = inside(world, &layout.target);
-    let in_source = inside(world, &layout.source);
+    let delivered = world.objects_in(&layout.target);
+    let in_source = world.objects_in(&layout.source);
     record.q = delivered;
     record.lost = n.saturating_sub(delivered + in_source);
     record.success = if all { in_source == 0 } else { delivered == goal };

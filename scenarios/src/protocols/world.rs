@@ -177,4 +177,9 @@ impl<'a> TrialWorld<'a> {
     pub fn objects(&self) -> &[BodyId] {
         &self.shared.scene.objects
     }
+
+    /// How many of the scene's objects are in `bin`.
+    pub fn objects_in(&self, bin: &crate::scenes::BinDef) -> u32 {
+        self.objects().iter().filter(|&&b| bin.contains(self.state.body_position(self.model(), b))).count() as u32
+    }
 }
