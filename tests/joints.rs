@@ -3,9 +3,7 @@
 mod common;
 
 use common::*;
-use mogbench::engine::{
-    BodyDef, BodyKind, CouplingDef, Frame, JointDef, JointKind, MassDef, ModelBuilder, MotorCommand, Quat, ShapeDef, SpringDef, Vec3, World,
-};
+use mogbench::engine::{BodyDef, BodyKind, CouplingDef, Frame, JointDef, JointKind, MassDef, ModelBuilder, MotorCommand, Quat, ShapeDef, SpringDef, Vec3};
 
 /// A rod of length `len` hanging from a static anchor by a revolute joint about world y at
 /// its top end; returns the builder, the rod and the joint.
@@ -76,50 +74,10 @@ fn a_limit_stops_the_joint() {
     assert!(lowest > -0.35 - 0.005, "went past the lower limit: {lowest}");
 }
 
-/// A block on the ground pushed by a prismatic piston along +x into a static wall.
-fn piston(max_force: f32, block_mass: f32) -> (World, u32, u32, u32) {
-    let mut b = builder(false);
-    // a frictionless floor (geometric-mean rule: 0 with anything), grippy everything else
-    let ice = material(&mut b, "ice", 0.0, 0.0);
-    let m = material(&mut b, "m", 0.8, 0.0);
-    ground(&mut b, ice);
-    let base = b.add_body(BodyDef::new("base", BodyKind::Static, cube(0.01)).with_material(m).at(Vec3::new(-0.1, 0.0, 0.2), Quat::IDENTITY));
-    let wall = b.add_body(
-        BodyDef::new("wall", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.1, 0.1) })
-            .with_material(m)
-            .at(Vec3::new(0.1, 0.0, 0.1), Quat::IDENTITY),
-    );
-    let pusher = b.add_body(
-        BodyDef::new("pusher", BodyKind::Dynamic, cube(0.02)).with_material(m).with_mass(MassDef::Mass(0.005)).at(Vec3::new(-0.05, 0.0, 0.021), Quat::IDENTITY),
-    );
-    // slide along world x: frame z onto x
-    let along_x = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
-    let j = b.add_joint(
-        JointDef::new(
-            "slide",
-            JointKind::Prismatic,
-            base,
-            pusher,
-            Frame::new(Vec3::new(0.0, 0.0, -0.179), along_x),
-            Frame::new(Vec3::new(-0.05 + 0.1, 0.0, 0.0), along_x),
-        )
-        .with_motor(max_force)
-        .with_limits(-0.2, 0.2),
-    );
-    let block = b.add_body(
-        BodyDef::new("block", BodyKind::Dynamic, cube(0.0175))
-            .with_material(m)
-            .with_mass(MassDef::Mass(block_mass))
-            .at(Vec3::new(0.05, 0.0, 0.0176), Quat::IDENTITY),
-    );
-    let _ = wall;
-    (world(b), j, pusher, block)
-}
-
 #[test]
 fn a_capped_motor_closes_at_its_speed_then_holds_at_its_cap() {
     let cap = 20.0;
-    let (mut w, j, pusher, block) = piston(cap, 0.05);
+    let (mut w, j, pusher, block) = piston(cap, 0.005, 0.05);
     let model = w.model.clone();
     w.state.set_joint_motor(&model, j, MotorCommand::Velocity(0.05));
     // free travel at the commanded speed

@@ -3,7 +3,9 @@
 
 use std::sync::Arc;
 
-use mogbench::engine::{BodyDef, BodyKind, MaterialDef, MaterialId, Model, ModelBuilder, Quat, Settings, ShapeDef, Vec3, World};
+use mogbench::engine::{
+    BodyDef, BodyKind, Frame, JointDef, JointKind, MassDef, MaterialDef, MaterialId, Model, ModelBuilder, Quat, Settings, ShapeDef, Vec3, World,
+};
 
 pub const G: f32 = 9.81;
 
@@ -53,4 +55,49 @@ pub fn model(b: ModelBuilder) -> Arc<Model> {
 
 pub fn steps_for(seconds: f32) -> usize {
     (seconds / 0.002).round() as usize
+}
+
+/// A block on a frictionless floor pushed along +x by a pusher on a prismatic joint (motor
+/// capped at `motor_cap`, limits +-0.2) into a static wall. The slide reads 0.1 at the start;
+/// the pusher meets the block at 0.1625 and the block meets the wall at 0.19. Returns the
+/// world, the joint, the pusher and the block.
+pub fn piston(motor_cap: f32, pusher_mass: f32, block_mass: f32) -> (World, u32, u32, u32) {
+    let mut b = builder(false);
+    // a frictionless floor (geometric-mean rule: 0 with anything), grippy everything else
+    let ice = material(&mut b, "ice", 0.0, 0.0);
+    let m = material(&mut b, "m", 0.8, 0.0);
+    ground(&mut b, ice);
+    let base = b.add_body(BodyDef::new("base", BodyKind::Static, cube(0.01)).with_material(m).at(Vec3::new(-0.1, 0.0, 0.2), Quat::IDENTITY));
+    b.add_body(
+        BodyDef::new("wall", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.1, 0.1) })
+            .with_material(m)
+            .at(Vec3::new(0.1, 0.0, 0.1), Quat::IDENTITY),
+    );
+    let pusher = b.add_body(
+        BodyDef::new("pusher", BodyKind::Dynamic, cube(0.02))
+            .with_material(m)
+            .with_mass(MassDef::Mass(pusher_mass))
+            .at(Vec3::new(-0.05, 0.0, 0.021), Quat::IDENTITY),
+    );
+    // slide along world x: frame z onto x
+    let along_x = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+    let j = b.add_joint(
+        JointDef::new(
+            "slide",
+            JointKind::Prismatic,
+            base,
+            pusher,
+            Frame::new(Vec3::new(0.0, 0.0, -0.179), along_x),
+            Frame::new(Vec3::new(0.05, 0.0, 0.0), along_x),
+        )
+        .with_motor(motor_cap)
+        .with_limits(-0.2, 0.2),
+    );
+    let block = b.add_body(
+        BodyDef::new("block", BodyKind::Dynamic, cube(0.0175))
+            .with_material(m)
+            .with_mass(MassDef::Mass(block_mass))
+            .at(Vec3::new(0.05, 0.0, 0.0176), Quat::IDENTITY),
+    );
+    (world(b), j, pusher, block)
 }
