@@ -69,7 +69,7 @@ fn main() {
         }
         let rim = model.layout.source.wall_height;
         if std::env::var("TRACE").is_ok() {
-            trace(&mut world, &env, &plan, nearest.position);
+            trace(&mut world, &env, &plan, plan.position);
             continue;
         }
         match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng) {
@@ -97,11 +97,12 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
     let target = plan.position;
     let show = |w: &TrialWorld, label: &str| {
         let objs = w.objects();
-        let near = objs
-            .iter()
-            .map(|&b| w.state.body_position(w.model(), b))
-            .min_by(|a, b| (*a - obj).truncate().length().total_cmp(&(*b - obj).truncate().length()))
-            .unwrap();
+        let mut all: Vec<engine::Vec3> = objs.iter().map(|&b| w.state.body_position(w.model(), b)).collect();
+        all.sort_by(|a, b| (*a - obj).truncate().length().total_cmp(&(*b - obj).truncate().length()));
+        let near = all[0];
+        for o in &all[1..3] {
+            println!("   next nearest {:.3},{:.3},{:.3}", o.x, o.y, o.z);
+        }
         let joints: Vec<String> = w.hand.hand().joint_readings(&w.state).iter().map(|j| format!("{:.2}/{:.2}", j.position, j.effort)).collect();
         println!("{label} t={:.2} obj {:.3},{:.3},{:.3} joints {}", w.time(), near.x, near.y, near.z, joints.join(" "));
         for l in &w.hand.hand().links {
