@@ -1,95 +1,15 @@
 //! End-to-end tests of `mog scene run`: the binary on the shipped scenes and on broken ones,
 //! with the Parquet output read back through the arrow reader.
 
-use std::fs::File;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod scene_support;
 
-use arrow_array::{Array, Float32Array, Float64Array, RecordBatch, StringArray, UInt32Array};
+use std::path::Path;
+
 use arrow_schema::DataType;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use scene_support::{run_scene, scene_path, text, Table};
 
-fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes").join(name)
-}
-
-/// A fresh, absent directory for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mogbench-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn mog(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mog")).args(args).output().expect("run mog")
-}
-
-fn run_scene(scene: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["scene", "run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
-    args.extend_from_slice(extra);
-    mog(&args)
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-struct Table {
-    batches: Vec<RecordBatch>,
-    metadata: Vec<(String, String)>,
-}
-
-impl Table {
-    fn read(path: &Path) -> Table {
-        let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path).expect("open table")).expect("parquet");
-        let meta = builder.metadata().clone();
-        let metadata = meta
-            .file_metadata()
-            .key_value_metadata()
-            .map(|kv| kv.iter().map(|k| (k.key.clone(), k.value.clone().unwrap_or_default())).collect())
-            .unwrap_or_default();
-        let batches = builder.build().unwrap().collect::<Result<Vec<_>, _>>().unwrap();
-        Table { batches, metadata }
-    }
-
-    fn rows(&self) -> usize {
-        self.batches.iter().map(|b| b.num_rows()).sum()
-    }
-
-    fn meta(&self, key: &str) -> &str {
-        self.metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str()).unwrap_or_else(|| panic!("no metadata key {key}"))
-    }
-
-    fn columns(&self) -> Vec<(String, DataType)> {
-        self.batches[0].schema().fields().iter().map(|f| (f.name().clone(), f.data_type().clone())).collect()
-    }
-
-    fn f64(&self, name: &str) -> Vec<f64> {
-        self.batches.iter().flat_map(|b| b.column_by_name(name).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().values().to_vec()).collect()
-    }
-
-    fn f32(&self, name: &str) -> Vec<f32> {
-        self.batches.iter().flat_map(|b| b.column_by_name(name).unwrap().as_any().downcast_ref::<Float32Array>().unwrap().values().to_vec()).collect()
-    }
-
-    fn u32(&self, name: &str) -> Vec<u32> {
-        self.batches.iter().flat_map(|b| b.column_by_name(name).unwrap().as_any().downcast_ref::<UInt32Array>().unwrap().values().to_vec()).collect()
-    }
-
-    fn str(&self, name: &str) -> Vec<String> {
-        self.batches
-            .iter()
-            .flat_map(|b| {
-                let a = b.column_by_name(name).unwrap().as_any().downcast_ref::<StringArray>().unwrap();
-                (0..a.len()).map(|i| a.value(i).to_string()).collect::<Vec<_>>()
-            })
-            .collect()
-    }
-
-    /// values of an f32 column for one body, in time order
-    fn body_f32(&self, body: &str, name: &str) -> Vec<f32> {
-        self.str("body").iter().zip(self.f32(name)).filter(|(b, _)| b.as_str() == body).map(|(_, v)| v).collect()
-    }
+fn scratch(name: &str) -> std::path::PathBuf {
+    scene_support::scratch("cli", name)
 }
 
 #[test]

@@ -2,69 +2,15 @@
 //! grasp and lift their object, `joints.parquet` has its columns and one row per joint per
 //! sample, and bad hand tables are one-line input errors (exit 2) that write nothing.
 
-use std::fs::File;
+mod scene_support;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-use arrow_array::{Array, Float32Array, Float64Array, RecordBatch, StringArray};
 use arrow_schema::DataType;
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use scene_support::{run_scene as run, scene_path, text, Table};
 
-fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes").join(name)
-}
-
-/// A fresh, absent directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("mogbench-hands-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn run(scene: &Path, out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["scene", "run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
-    args.extend_from_slice(extra);
-    Command::new(env!("CARGO_BIN_EXE_mog")).args(&args).output().expect("run mog")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-struct Table {
-    batches: Vec<RecordBatch>,
-}
-
-impl Table {
-    fn read(path: &Path) -> Table {
-        let builder = ParquetRecordBatchReaderBuilder::try_new(File::open(path).expect("open table")).expect("parquet");
-        Table { batches: builder.build().unwrap().collect::<Result<Vec<_>, _>>().unwrap() }
-    }
-    fn rows(&self) -> usize {
-        self.batches.iter().map(|b| b.num_rows()).sum()
-    }
-    fn columns(&self) -> Vec<(String, DataType)> {
-        self.batches[0].schema().fields().iter().map(|f| (f.name().clone(), f.data_type().clone())).collect()
-    }
-    fn f64(&self, name: &str) -> Vec<f64> {
-        self.batches.iter().flat_map(|b| b.column_by_name(name).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().values().to_vec()).collect()
-    }
-    fn f32(&self, name: &str) -> Vec<f32> {
-        self.batches.iter().flat_map(|b| b.column_by_name(name).unwrap().as_any().downcast_ref::<Float32Array>().unwrap().values().to_vec()).collect()
-    }
-    fn str(&self, name: &str) -> Vec<String> {
-        self.batches
-            .iter()
-            .flat_map(|b| {
-                let a = b.column_by_name(name).unwrap().as_any().downcast_ref::<StringArray>().unwrap();
-                (0..a.len()).map(|i| a.value(i).to_string()).collect::<Vec<_>>()
-            })
-            .collect()
-    }
-    /// values of an f32 column where column `key` equals `value`, in time order
-    fn where_f32(&self, key: &str, value: &str, name: &str) -> Vec<f32> {
-        self.str(key).iter().zip(self.f32(name)).filter(|(k, _)| k.as_str() == value).map(|(_, v)| v).collect()
-    }
+    scene_support::scratch("hands", name)
 }
 
 /// Runs a shipped hand scene and checks its object ends lifted by at least `lift` (it may
