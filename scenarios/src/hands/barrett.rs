@@ -33,7 +33,7 @@ use engine::{BodyKind, CouplingDef, JointId, JointKind, Mat3, MaterialDef, Model
 use serde::Deserialize;
 
 use super::build::{add_body, bisect, forward, joint, Built, Placement, Screw};
-use super::params::{non_negative, positive, within, ArmParams, HandMaterialParams};
+use super::params::{positive, stall_detection, within, ArmParams, HandMaterialParams};
 use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
@@ -140,10 +140,7 @@ impl BarrettParams {
         let needed = d.breakaway_torque.max(d.fingertip_force_max * g.distal_length);
         within("drive.hold_torque", d.hold_torque, needed, f32::MAX, "N m (at least the breakaway and the largest fingertip torque)")?;
         within("drive.stall_fraction", d.stall_fraction, 0.0, 1.0, "")?;
-        non_negative("drive.stall_speed", d.stall_speed)?;
-        if d.stall_steps == 0 {
-            return Err("drive.stall_steps: must be at least 1".into());
-        }
+        stall_detection(d.stall_speed, d.stall_steps)?;
         if !(self.aperture(0.0) > 0.0 && self.aperture(d.proximal_max) < 0.0) {
             return Err("geometry: finger 3's fingertip never crosses the palm axis when closing; no TCP".into());
         }

@@ -63,6 +63,16 @@ pub(super) fn positive(name: &str, v: f32) -> Result<(), String> {
     }
 }
 
+/// The stall detection every hand's drive has: a speed below which a link counts as stopped,
+/// for at least one step.
+pub(super) fn stall_detection(stall_speed: f32, stall_steps: u32) -> Result<(), String> {
+    non_negative("drive.stall_speed", stall_speed)?;
+    if stall_steps == 0 {
+        return Err("drive.stall_steps: must be at least 1".into());
+    }
+    Ok(())
+}
+
 pub(super) fn non_negative(name: &str, v: f32) -> Result<(), String> {
     if v.is_finite() && v >= 0.0 {
         Ok(())

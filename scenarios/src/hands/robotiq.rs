@@ -20,7 +20,7 @@ use engine::{BodyKind, CouplingDef, JointId, JointKind, MaterialDef, ModelBuilde
 use serde::Deserialize;
 
 use super::build::{add_body, joint, Placement};
-use super::params::{non_negative, positive, within, ArmParams, HandMaterialParams};
+use super::params::{positive, stall_detection, within, ArmParams, HandMaterialParams};
 use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
@@ -99,10 +99,7 @@ impl RobotiqParams {
         self.check_force(d.grip_force).map_err(|e| format!("drive.grip_force: {e}"))?;
         self.check_speed(d.speed).map_err(|e| format!("drive.speed: {e}"))?;
         within("drive.stall_fraction", d.stall_fraction, 0.0, 1.0, "")?;
-        non_negative("drive.stall_speed", d.stall_speed)?;
-        if d.stall_steps == 0 {
-            return Err("drive.stall_steps: must be at least 1".into());
-        }
+        stall_detection(d.stall_speed, d.stall_steps)?;
         self.material.validate()?;
         self.arm.validate()
     }

@@ -35,7 +35,7 @@ use engine::{BodyKind, JointId, JointKind, MaterialDef, ModelBuilder, Quat, Shap
 use serde::Deserialize;
 
 use super::build::{add_body, forward, joint, Built, Placement, Screw};
-use super::params::{non_negative, positive, within, ArmParams, HandMaterialParams};
+use super::params::{non_negative, positive, stall_detection, within, ArmParams, HandMaterialParams};
 use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
@@ -204,10 +204,7 @@ impl SoftHandParams {
             }
         }
         positive("drive.rest_tolerance", d.rest_tolerance)?;
-        non_negative("drive.stall_speed", d.stall_speed)?;
-        if d.stall_steps == 0 {
-            return Err("drive.stall_steps: must be at least 1".into());
-        }
+        stall_detection(d.stall_speed, d.stall_steps)?;
         self.material.validate()?;
         self.arm.validate()
     }
