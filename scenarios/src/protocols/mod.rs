@@ -190,8 +190,11 @@ impl TrialContext {
             Ok(status) => status,
             Err(Interrupt::Diverged(why)) => {
                 if std::env::var_os("MOG_DEBUG").is_some() {
-                    let names: Vec<&str> = world.model().body_name.iter().map(|n| n.as_str()).collect();
-                    eprintln!("diverged: {why} in {:?} at t={:.3} (bodies: {})", world.phase, world.time(), names[names.len().saturating_sub(20)..].join(", "));
+                    let body = match world.state.status {
+                        engine::Status::Diverged { body, .. } => world.model().body_name.get(body as usize).map_or("?", |n| n.as_str()),
+                        engine::Status::Running => "-",
+                    };
+                    eprintln!("trial {}: {why} (body {body}) in {:?} at t = {:.3} s", spec.trial_id, world.phase, world.time());
                 }
                 TrialStatus::Diverged
             }

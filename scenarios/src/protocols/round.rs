@@ -128,14 +128,6 @@ pub fn transfer(world: &mut TrialWorld, to: glam::Vec2, rim: f32, home: Vec3) ->
     // let the released objects land
     let t = world.time();
     world.run_until(t + 0.5)?;
-    if std::env::var_os("MOG_DEBUG").is_some() {
-        for &b in world.objects() {
-            let p = world.state.body_position(world.model(), b);
-            if p.y > 0.2 || p.z > 0.12 {
-                eprintln!("after release at t={:.2}: object {b} at {:.3},{:.3},{:.3}", world.time(), p.x, p.y, p.z);
-            }
-        }
-    }
     world.move_tcp(home, 0.0)?;
     Ok(world.time() - start)
 }

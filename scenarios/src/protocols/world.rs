@@ -92,6 +92,8 @@ pub struct TrialWorld<'a> {
     pub phase: Phase,
     pub profile: PhaseTimes,
     last: HandStatus,
+    /// MOG_TRACE_FAST is set: print every body faster than 2 m/s after each step (read once)
+    trace_fast: bool,
 }
 
 impl<'a> TrialWorld<'a> {
@@ -100,7 +102,8 @@ impl<'a> TrialWorld<'a> {
         scene.restore(&shared.scene, &shared.model, &mut state);
         let hand = HandController::new(shared.hand.clone());
         let last = hand.status();
-        TrialWorld { shared, state, hand, ws, steps: 0, time_limit, phase: Phase::Approach, profile: PhaseTimes::default(), last }
+        let trace_fast = std::env::var_os("MOG_TRACE_FAST").is_some();
+        TrialWorld { shared, state, hand, ws, steps: 0, time_limit, phase: Phase::Approach, profile: PhaseTimes::default(), last, trace_fast }
     }
 
     pub fn model(&self) -> &Model {
@@ -118,22 +121,8 @@ impl<'a> TrialWorld<'a> {
         self.last = self.hand.before_step(model, &mut self.state);
         engine::step(model, &mut self.state, self.ws);
         self.steps += 1;
-        if std::env::var_os("MOG_TRACE_FAST").is_some() {
-            for (i, v) in self.state.body_velocity.iter().enumerate() {
-                if v.length() > 2.0 {
-                    let joints: Vec<String> =
-                        self.hand.hand().joint_readings(&self.state).iter().map(|j| format!("{:.2}/{:.2}/{:.1}", j.position, j.effort, j.velocity)).collect();
-                    eprintln!(
-                        "t={:.3} {:?} {} v={:.1} grip {:?} joints {}",
-                        self.state.time,
-                        self.phase,
-                        model.body_name[i],
-                        v.length(),
-                        self.last.grip,
-                        joints.join(" ")
-                    );
-                }
-            }
+        if self.trace_fast {
+            self.print_fast_bodies();
         }
         self.profile.phases[self.phase as usize] += clock.elapsed().as_secs_f64();
         if !self.state.status.is_running() {
@@ -143,6 +132,27 @@ impl<'a> TrialWorld<'a> {
             return Err(Interrupt::OutOfTime);
         }
         Ok(self.last)
+    }
+
+    /// Diagnostics for MOG_TRACE_FAST: the bodies moving faster than 2 m/s, with the phase and
+    /// the hand's joints.
+    fn print_fast_bodies(&self) {
+        let model = &self.shared.model;
+        for (i, v) in self.state.body_velocity.iter().enumerate() {
+            if v.length() > 2.0 {
+                let joints: Vec<String> =
+                    self.hand.hand().joint_readings(&self.state).iter().map(|j| format!("{:.2}/{:.2}/{:.1}", j.position, j.effort, j.velocity)).collect();
+                eprintln!(
+                    "t={:.3} {:?} {} v={:.1} grip {:?} joints {}",
+                    self.state.time,
+                    self.phase,
+                    model.body_name[i],
+                    v.length(),
+                    self.last.grip,
+                    joints.join(" ")
+                );
+            }
+        }
     }
 
     /// Steps until simulated time `t` [s].
