@@ -179,23 +179,8 @@ fn a_diverging_world_stops_writes_its_tables_and_exits_3() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Writes `scene` into a scratch directory, runs it, and checks exit code 2, that stderr
-/// holds every one of `expected`, and that no output directory was made.
 fn rejects(name: &str, scene: &str, expected: &[&str]) {
-    let dir = scratch(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, scene).unwrap();
-    let out = dir.join("out");
-    let o = run_scene(&path, &out, &["--seconds", "0.1"]);
-    let stderr = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{name}: stderr: {stderr}");
-    for e in expected {
-        assert!(stderr.contains(e), "{name}: expected {e:?} in: {stderr}");
-    }
-    assert_eq!(stderr.trim().lines().count(), 1, "{name}: one error line, got: {stderr}");
-    assert!(!out.exists(), "{name}: the output directory was created");
-    std::fs::remove_dir_all(&dir).unwrap();
+    scene_support::rejects("cli", name, scene, expected)
 }
 
 const GOOD: &str = "[[material]]

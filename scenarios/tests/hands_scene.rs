@@ -79,23 +79,8 @@ fn softhand_cylinder_scene_lifts_the_cylinder() {
 
 const FLOOR: &str = "[[body]]\nname = \"floor\"\ntype = \"static\"\nshape = { type = \"halfspace\" }\n";
 
-/// Writes `scene` into a scratch directory, runs it, and checks exit code 2, one error line
-/// holding every one of `expected`, and that no output directory was made.
 fn rejects(name: &str, scene: &str, expected: &[&str]) {
-    let dir = scratch(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("scene.toml");
-    std::fs::write(&path, scene).unwrap();
-    let out = dir.join("out");
-    let o = run(&path, &out, &["--seconds", "0.1"]);
-    let stderr = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{name}: stderr: {stderr}");
-    for e in expected {
-        assert!(stderr.contains(e), "{name}: expected {e:?} in: {stderr}");
-    }
-    assert_eq!(stderr.trim().lines().count(), 1, "{name}: one error line, got: {stderr}");
-    assert!(!out.exists(), "{name}: the output directory was created");
-    std::fs::remove_dir_all(&dir).unwrap();
+    scene_support::rejects("hands", name, scene, expected)
 }
 
 fn hand(model: &str, commands: &str) -> String {

@@ -35,6 +35,25 @@ pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
+/// Writes `scene` into a scratch directory, runs it, and checks exit code 2, one error line
+/// holding every one of `expected`, and that no output directory was made.
+pub fn rejects(suite: &str, name: &str, scene: &str, expected: &[&str]) {
+    let dir = scratch(suite, name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene).unwrap();
+    let out = dir.join("out");
+    let o = run_scene(&path, &out, &["--seconds", "0.1"]);
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{name}: stderr: {stderr}");
+    for e in expected {
+        assert!(stderr.contains(e), "{name}: expected {e:?} in: {stderr}");
+    }
+    assert_eq!(stderr.trim().lines().count(), 1, "{name}: one error line, got: {stderr}");
+    assert!(!out.exists(), "{name}: the output directory was created");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 pub struct Table {
     pub batches: Vec<RecordBatch>,
     pub metadata: Vec<(String, String)>,
