@@ -32,7 +32,7 @@
 use engine::{BodyKind, CouplingDef, JointId, JointKind, Mat3, MaterialDef, ModelBuilder, MotorCommand, Quat, ShapeDef, State, Vec3};
 use serde::Deserialize;
 
-use super::build::{add_body, bisect, forward, joint, Built, Placement, Screw};
+use super::build::{add_body, add_palm, bisect, forward, joint, Built, Placement, Screw};
 use super::params::{positive, stall_detection, within, ArmParams, HandMaterialParams};
 use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
 
@@ -234,18 +234,7 @@ pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placemen
     // palm frame -> TCP frame: the TCP is tcp_depth in front of the palm face
     let face = Vec3::new(0.0, 0.0, p.tcp_depth());
     let palm_half = Vec3::from_array(g.palm_half_extents);
-    let palm = add_body(
-        builder,
-        at,
-        format!("{name}/palm"),
-        BodyKind::Kinematic,
-        ShapeDef::Box { half_extents: palm_half },
-        0.0,
-        palm_material,
-        group,
-        face + Vec3::new(0.0, 0.0, palm_half.z),
-        Quat::IDENTITY,
-    );
+    let palm = add_palm(builder, at, name, palm_half, face, palm_material, group);
     let mut links = Vec::new();
     let mut joints = Vec::new();
     let mut body = |builder: &mut ModelBuilder, link: &str, half: Vec3, mass: f32, (position, rotation): (Vec3, Quat), fingertip: bool| {

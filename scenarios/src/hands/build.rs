@@ -58,6 +58,13 @@ pub(super) fn add_body(
     Built { id: builder.add_body(def), position: p, rotation: q }
 }
 
+/// Adds a hand's kinematic palm: a box of `half_extents` whose front face (the one the
+/// fingers stand out of, towards the TCP frame's -z) is centred at `face` in the TCP frame.
+pub(super) fn add_palm(builder: &mut ModelBuilder, at: &Placement, name: &str, half_extents: Vec3, face: Vec3, material: MaterialId, group: u32) -> Built {
+    let centre = face + Vec3::new(0.0, 0.0, half_extents.z);
+    add_body(builder, at, format!("{name}/palm"), BodyKind::Kinematic, ShapeDef::Box { half_extents }, 0.0, material, group, centre, Quat::IDENTITY)
+}
+
 /// A rotation taking +z onto `axis` (unit).
 fn z_onto(axis: Vec3) -> Quat {
     Quat::from_rotation_arc(Vec3::Z, axis.normalize())

@@ -19,7 +19,7 @@
 use engine::{BodyKind, CouplingDef, JointId, JointKind, MaterialDef, ModelBuilder, MotorCommand, Quat, ShapeDef, State, Vec3};
 use serde::Deserialize;
 
-use super::build::{add_body, joint, Placement};
+use super::build::{add_body, add_palm, joint, Placement};
 use super::params::{positive, stall_detection, within, ArmParams, HandMaterialParams};
 use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
 
@@ -147,19 +147,7 @@ pub(super) fn build(p: &RobotiqParams, builder: &mut ModelBuilder, at: &Placemen
 
     // palm: a box whose front face is palm_depth behind the TCP
     let half = Vec3::from_array(g.palm_half_extents);
-    let palm_centre = Vec3::new(0.0, 0.0, g.palm_depth + half.z);
-    let palm = add_body(
-        builder,
-        at,
-        format!("{name}/palm"),
-        BodyKind::Kinematic,
-        ShapeDef::Box { half_extents: half },
-        0.0,
-        palm_material,
-        group,
-        palm_centre,
-        Quat::IDENTITY,
-    );
+    let palm = add_palm(builder, at, name, half, Vec3::new(0.0, 0.0, g.palm_depth), palm_material, group);
 
     // pads, fully open, each sliding towards the TCP
     let pad_shape = ShapeDef::Box { half_extents: Vec3::new(g.pad_half_thickness, g.pad_half_width, g.pad_half_length) };

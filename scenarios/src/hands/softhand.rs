@@ -34,7 +34,7 @@
 use engine::{BodyKind, JointId, JointKind, MaterialDef, ModelBuilder, Quat, ShapeDef, SpringDef, State, Vec3};
 use serde::Deserialize;
 
-use super::build::{add_body, forward, joint, Built, Placement, Screw};
+use super::build::{add_body, add_palm, forward, joint, Built, Placement, Screw};
 use super::params::{non_negative, positive, stall_detection, within, ArmParams, HandMaterialParams};
 use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
 
@@ -337,18 +337,7 @@ pub(super) fn build(p: &SoftHandParams, builder: &mut ModelBuilder, at: &Placeme
     // palm frame -> TCP frame
     let shift = -p.tcp_in_palm();
     let half = Vec3::from_array(p.palm.half_extents);
-    let palm = add_body(
-        builder,
-        at,
-        format!("{name}/palm"),
-        BodyKind::Kinematic,
-        ShapeDef::Box { half_extents: half },
-        0.0,
-        palm_material,
-        group,
-        shift + Vec3::new(0.0, 0.0, half.z),
-        Quat::IDENTITY,
-    );
+    let palm = add_palm(builder, at, name, half, shift, palm_material, group);
     let mut built: Vec<Built> = Vec::new();
     let mut links = Vec::new();
     for l in &skeleton.links {
