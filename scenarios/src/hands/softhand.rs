@@ -82,6 +82,11 @@ pub struct SoftHandThumb {
     pub base: [f32; 3],
     /// the metacarpal's direction in the palm plane, from +x towards +y [rad]
     pub angle: f32,
+    /// the opposition joint's axis through the CMC, in the palm frame with the hand open
+    pub opposition_axis: [f32; 3],
+    /// the MCP and IP joints' axis, in the palm frame with the hand open (carried along by
+    /// the opposition)
+    pub flexion_axis: [f32; 3],
     /// metacarpal, proximal, distal (to the tip) [m]
     pub lengths: [f32; 3],
     /// [m]
@@ -183,6 +188,12 @@ impl SoftHandParams {
             positive("thumb.lengths", v)?;
         }
         positive("thumb.radius", t.radius)?;
+        for (field, axis) in [("thumb.opposition_axis", t.opposition_axis), ("thumb.flexion_axis", t.flexion_axis)] {
+            let length = Vec3::from_array(axis).length();
+            if !(length.is_finite() && length > 1e-6) {
+                return Err(format!("{field}: must be a non-zero direction, got {axis:?}"));
+            }
+        }
         for v in t.masses {
             positive("thumb.masses", v)?;
         }
@@ -273,11 +284,12 @@ impl SoftHandParams {
             tips.push(((first..joints.len()).collect(), at));
         }
 
-        // thumb: opposition about +y through the CMC swings the metacarpal in front of the
-        // palm; MCP and IP flex about dir x (-z), carried along
+        // thumb: opposition through the CMC swings the metacarpal in front of the palm; MCP
+        // and IP flex about their own axis, carried along
         let t = &self.thumb;
         let dir = Vec3::new(t.angle.cos(), t.angle.sin(), 0.0);
-        let flex = dir.cross(Vec3::NEG_Z);
+        let opposition = Vec3::from_array(t.opposition_axis).normalize();
+        let flex = Vec3::from_array(t.flexion_axis).normalize();
         let first = joints.len();
         let mut at = Vec3::from_array(t.base);
         for k in 0..3 {
@@ -289,7 +301,7 @@ impl SoftHandParams {
                 name: format!("thumb_{}", THUMB_JOINTS[k]),
                 parent: if k == 0 { None } else { Some(links.len() - 2) },
                 child: links.len() - 1,
-                screw: Screw { point: at, axis: if k == 0 { Vec3::Y } else { flex } },
+                screw: Screw { point: at, axis: if k == 0 { opposition } else { flex } },
                 close: t.close[k],
                 preshape: t.preshape[k],
                 limits: d.thumb_limits[k],

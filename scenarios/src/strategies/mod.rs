@@ -6,10 +6,12 @@
 //! `Observation` (object poses as a pose estimator would give them, with noise) and the
 //! hand's `HandEnvelope`; it never reads the simulator's state.
 
+mod cluster_drag;
 mod observe;
 mod perceive;
 mod topdown;
 
+pub use cluster_drag::ClusterDrag;
 pub use observe::{observe, ObservationNoise};
 pub use perceive::{perceive, segment, ObjectHint, ObservationKind, Segment};
 pub use topdown::{BarrettPaper, SinglePick, TopDown};
@@ -183,7 +185,7 @@ pub trait Strategy: Send + Sync {
 }
 
 /// The names of the built-in strategies.
-pub const STRATEGY_NAMES: [&str; 3] = ["topdown", "sop", "barrett_paper"];
+pub const STRATEGY_NAMES: [&str; 4] = ["topdown", "sop", "barrett_paper", "cluster_drag"];
 
 /// A built-in strategy by name.
 pub fn builtin(name: &str) -> Option<Box<dyn Strategy>> {
@@ -191,14 +193,18 @@ pub fn builtin(name: &str) -> Option<Box<dyn Strategy>> {
         "topdown" => Some(Box::new(TopDown::default())),
         "sop" => Some(Box::new(SinglePick::default())),
         "barrett_paper" => Some(Box::new(BarrettPaper::default())),
+        "cluster_drag" => Some(Box::new(ClusterDrag)),
         _ => None,
     }
 }
 
-/// The strategy a hand uses for a target: single-object picking for p = 1, the planned
-/// top-down multi-object grasp otherwise.
-pub fn default_for(_hand: &HandEnvelope, p: u32) -> Box<dyn Strategy> {
-    if p <= 1 {
+/// The strategy a hand uses for a target: for the SoftHand-2 its cluster-and-drag grasp at
+/// every p (p = 1 is its single-object picking); for the others single-object picking at
+/// p = 1, the planned top-down multi-object grasp otherwise.
+pub fn default_for(hand: &HandEnvelope, p: u32) -> Box<dyn Strategy> {
+    if hand.hand == "softhand2" {
+        Box::new(ClusterDrag)
+    } else if p <= 1 {
         Box::new(SinglePick::default())
     } else {
         Box::new(TopDown::default())

@@ -271,13 +271,15 @@ impl Strategy for SinglePick {
         "sop"
     }
 
-    fn unsuitable(&self, hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
-        // its top-down pick misses: the thumb opposes the index finger off the palm's centre
-        // and the fingers stall on the floor (grasp_probe shows it); its own strategy is to come
-        (hand.hand == "softhand2").then(|| "softhand2 has no single-object pick that holds yet (its cluster, push and drag strategy is not built)".to_string())
+    fn unsuitable(&self, hand: &HandEnvelope, scenario: Scenario) -> Option<String> {
+        (hand.hand == "softhand2").then(|| super::ClusterDrag.unsuitable(hand, scenario)).flatten()
     }
 
+    /// The top-down pick of one object; the SoftHand-2 picks one by its cluster-and-drag grasp.
     fn plan(&self, observation: &Observation, hand: &HandEnvelope, _p: u32) -> Option<GraspPlan> {
+        if hand.hand == "softhand2" {
+            return super::ClusterDrag.plan(observation, hand, 1);
+        }
         best_plan(observation, hand, 1).map(|mut plan| {
             plan.regrasp = false;
             plan

@@ -30,7 +30,8 @@ pub fn simulated_objects() -> Vec<&'static str> {
 pub fn strategies() -> Vec<(&'static str, &'static str)> {
     let doc = |name: &str| match name {
         "topdown" => "top-down multi-object grasp planned from the observation and p (Robotiq, Barrett)",
-        "sop" => "single-object picking (Robotiq, Barrett; softhand2 has none yet); the t_SOG and t_sopt calibration",
+        "sop" => "single-object picking, every hand (softhand2: its cluster-and-drag grasp of one); the t_SOG and t_sopt calibration",
+        "cluster_drag" => "the softhand2 baseline: cluster k objects under the open hand, drag them in as it closes (surface scenario)",
         "barrett_paper" => "the lab's stochastic Barrett finger routine (HANDS.md); select with [overrides] strategy = \"barrett_paper\"",
         "fake" => "test-only: synthetic records, simulates nothing (MOGBENCH_FAKE_RUNNER=1)",
         _ => "",

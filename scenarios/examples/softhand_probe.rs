@@ -1,0 +1,126 @@
+//! Probes the SoftHand-2: `MODE=fk` prints the fingertips' path (TCP frame) as the hand
+//! closes in free air; `MODE=plan` runs single picks where `ClusterDrag` plans them; the
+//! default places the TCP by hand over the first object: `Z` (TCP height [m]), `OX`/`OY`
+//! (the object in the TCP frame), `YAW`, `FACE=1` (fingers along x towards the bin's centre),
+//! `PRE` (pre-shape), `DX`/`DY` (a drag towards the object). `N` objects of `OBJ` on a
+//! surface, `TRIALS` scenes, `TRACE=1` prints links, forces and joints at the stall.
+use engine::Vec3;
+use scenarios::hands::{Grip, Opening};
+use scenarios::protocols::{held, Counting, TrialContext, TrialModel, TrialSettings, TrialWorld};
+use scenarios::rng::Rng;
+use scenarios::strategies::{observe, ObservationNoise, Strategy};
+use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
+
+fn env(k: &str, d: f32) -> f32 {
+    std::env::var(k).map(|v| v.parse().unwrap()).unwrap_or(d)
+}
+
+fn main() {
+    let object = std::env::var("OBJ").unwrap_or("cube_m_s".into());
+    let trials = env("TRIALS", 6.0) as u32;
+    let ctx = TrialContext::new();
+    let hand = scenarios::hands::HandParams::builtin("softhand2").unwrap();
+    let mode = std::env::var("MODE").unwrap_or("grasp".into());
+    let mut ok = 0;
+    for trial in 0..trials {
+        let spec = TrialSpec {
+            trial_id: trial as u64,
+            cell: CellKey { protocol: Protocol::Opo, hand: "softhand2".into(), object: object.clone(), scenario: Scenario::Surface, target: 1 },
+            trial,
+            seed: 1000 + trial as u64,
+            scene_seed: scene_seed(7, &object, Scenario::Surface, trial),
+            overrides: vec![],
+        };
+        let mut settings = TrialSettings::default();
+        settings.n_objects = env("N", 1.0) as u32;
+        let scene = ctx.scene(&spec, &settings).unwrap();
+        let model = TrialModel::build(&scene, &hand).unwrap();
+        let mut ws = engine::Workspace::new();
+        let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
+        let mut rng = Rng::new(spec.seed);
+        let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
+        let envelope = scenarios::strategies::envelope(&hand);
+        let plan = scenarios::strategies::ClusterDrag.plan(&obs, &envelope, 1).unwrap();
+        let o = if mode == "plan" {
+            *obs.objects
+                .iter()
+                .min_by(|a, b| a.position.truncate().distance(plan.position.truncate()).total_cmp(&b.position.truncate().distance(plan.position.truncate())))
+                .unwrap()
+        } else {
+            obs.objects[0]
+        };
+        let centre = model.layout.source.centre;
+        let to_centre = glam::Vec2::new(centre.x - o.position.x, centre.y - o.position.y);
+        let yaw = if mode == "plan" { plan.yaw - std::f32::consts::FRAC_PI_2 } else { 0.0 }
+            + env("YAW", 0.0)
+            + if std::env::var("FACE").is_ok() {
+                if to_centre.x > 0.0 {
+                    -std::f32::consts::FRAC_PI_2
+                } else {
+                    std::f32::consts::FRAC_PI_2
+                }
+            } else if std::env::var("FACEC").is_ok() {
+                to_centre.y.atan2(to_centre.x) - std::f32::consts::FRAC_PI_2
+            } else {
+                0.0
+            };
+        let q = engine::Quat::from_rotation_z(yaw);
+        if mode == "fk" {
+            let home = model.home.0;
+            world.hand.open(Opening::Synergies { close: 0.0, preshape: env("PRE", 0.0) }).unwrap();
+            world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
+            world.hand.close(None).unwrap();
+            for k in 0..=6 {
+                let t = world.time();
+                world.run_until(t + if k == 0 { 0.0 } else { 0.2 }).unwrap();
+                let mut s = format!("t {:.1}:", world.time());
+                for l in &world.hand.hand().links {
+                    if l.fingertip {
+                        let p = world.state.body_position(world.model(), l.body) - home;
+                        s += &format!(" {} ({:.3},{:.3},{:.3})", l.name, p.x, p.y, p.z);
+                    }
+                }
+                println!("{s}");
+            }
+            return;
+        }
+        // object in TCP frame at (OX, OY); TCP height Z above the floor
+        let off = q * Vec3::new(env("OX", 0.0), env("OY", 0.0), 0.0);
+        let mut target = Vec3::new(o.position.x - off.x, o.position.y - off.y, env("Z", 0.03));
+        if mode == "plan" {
+            target = plan.position;
+        }
+        let drag = q * Vec3::new(env("DX", 0.0), env("DY", 0.0), 0.0);
+        world.hand.open(Opening::Synergies { close: env("S1", 0.0), preshape: env("PRE", 0.0) }).unwrap();
+        world.move_tcp(target + drag * -1.0 + Vec3::new(0.0, 0.0, 0.1), yaw).unwrap();
+        world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
+        world.move_tcp(target - drag, yaw).unwrap();
+        if drag.length() > 0.0 {
+            world.move_tcp(target, yaw).unwrap();
+        }
+        world.hand.close(None).unwrap();
+        let g = world.until_grip(4.0, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing)).unwrap();
+        if std::env::var("TRACE").is_ok() {
+            for &b in world.objects() {
+                let c = q.inverse() * (world.state.body_position(world.model(), b) - target);
+                println!("  cube at {:.3},{:.3},{:.3} (TCP frame)", c.x, c.y, c.z);
+            }
+            for (k, l) in world.hand.hand().links.iter().enumerate() {
+                let p = q.inverse() * (world.state.body_position(world.model(), l.body) - target);
+                let f = world.hand.hand().link_force(world.model(), &world.state, k);
+                println!("  {:16} {:.3},{:.3},{:.3} force {:.2}", l.name, p.x, p.y, p.z, f);
+            }
+            let j: Vec<String> = world.hand.hand().joint_readings(&world.state).iter().map(|j| format!("{:.2}", j.position)).collect();
+            println!("  joints {}", j.join(" "));
+        }
+        world.move_tcp(Vec3::new(target.x, target.y, 0.25), yaw).unwrap();
+        let t = world.time();
+        world.run_until(t + 3.0).unwrap();
+        let links: Vec<engine::BodyId> = world.shared.hand.links.iter().map(|l| l.body).chain(std::iter::once(world.shared.hand.palm)).collect();
+        let n = held(world.model(), &world.state, world.objects(), &links, 0.1, Counting::Supported).len();
+        println!("  cube was at {:.3},{:.3}", o.position.x, o.position.y);
+        println!("trial {trial}: grip {g:?} held {n} feasible {} predicted {}", plan.feasible, plan.predicted);
+        ok += (n >= 1) as u32;
+    }
+    println!("ok {ok}/{trials}");
+}

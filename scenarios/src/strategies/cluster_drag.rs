@@ -1,0 +1,227 @@
+//! The SoftHand-2 baseline of SPEC section 6: cluster, (push,) drag and close.
+//!
+//! The hand comes down open and parallel to the table, its palm a few centimetres above the
+//! floor and its open fingers and thumb above the objects' tops. Closing, the fingers curl
+//! down and rake back towards the palm whatever lies under them, and the thumb swings in from
+//! the wrist side: objects under the hand end up squeezed between the thumb and the fingers
+//! (the way a person sweeps crumbs together). So the model a user can replace is a rectangle
+//! in the TCP frame (fingers along +y, the thumb at -y): every object whose centre lies in
+//! `SWEEP` is taken, the fingers land on any other object under the open hand's `FOOTPRINT`,
+//! and the footprint must stay clear of the bin's walls (the open hand passes over the
+//! objects while descending; walls are taller).
+//!
+//! To take `k` objects the planner clusters the objects in the plane into groups of `k`
+//! (each object with its `k - 1` nearest: the greedy form of constrained k-means), and for
+//! each cluster tries the hand's yaw in 30 degree steps and the TCP slid along the fingers;
+//! a plan is feasible when the sweep holds exactly the cluster, no other object lies under the
+//! footprint (SPEC: covers all k, touches no other) and the footprint is clear of the walls. When no plan is feasible it returns the best infeasible one (most walls clear,
+//! then the right count), so that a protocol round can still try; a user's planner that
+//! pushes objects apart or together first plugs in here.
+//!
+//! Figures from the hand's forward kinematics with the shipped `data/hands/softhand2.toml`
+//! (`examples/softhand_probe.rs MODE=fk` prints them): open, the fingertips reach 0.12 m
+//! along +y and the thumb tip 0.09 m along -y and 0.05 m along +x; closed on nothing, the
+//! fingertips and the thumb meet about the TCP.
+
+use engine::Vec3;
+use glam::Vec2;
+
+use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Strategy};
+use crate::trial::Scenario;
+
+/// What the closing hand takes, TCP frame: (min corner, max corner) of object centres [m].
+const SWEEP: (Vec2, Vec2) = (Vec2::new(-0.035, -0.04), Vec2::new(0.03, 0.095));
+/// The open hand seen from above, TCP frame, with the fingers' and thumb's thickness [m].
+const FOOTPRINT: (Vec2, Vec2) = (Vec2::new(-0.042, -0.105), Vec2::new(0.07, 0.13));
+/// An object whose centre is this near the footprint touches the hand [m].
+const TOUCH_MARGIN: f32 = 0.01;
+/// Where along the fingers (TCP y) a cluster's centre may sit: at the pinch, or further out
+/// under the fingers, which rake it back [m].
+const SLIDES: [f32; 4] = [0.0, 0.02, 0.04, 0.06];
+/// The TCP's height above the floor at least: the palm then clears 35 mm objects and the
+/// curling fingertips reach the floor [m].
+const LOWEST_TCP: f32 = 0.02;
+
+#[derive(Clone, Debug, Default)]
+pub struct ClusterDrag;
+
+impl Strategy for ClusterDrag {
+    fn name(&self) -> &'static str {
+        "cluster_drag"
+    }
+
+    fn unsuitable(&self, hand: &HandEnvelope, scenario: Scenario) -> Option<String> {
+        if hand.hand != "softhand2" {
+            return Some(format!("cluster_drag is the softhand2 baseline, not {}'s", hand.hand));
+        }
+        (scenario == Scenario::Pile).then(|| "the softhand2 baseline (cluster, push and drag, SPEC section 6) is for the surface scenario only".to_string())
+    }
+
+    fn plan(&self, obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
+        let k = k.max(1) as usize;
+        if obs.objects.len() < k {
+            return None;
+        }
+        let mut best: Option<(Rank, GraspPlan)> = None;
+        for set in clusters(&obs.objects, k) {
+            let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
+            let spread = set.iter().map(|&i| (obs.objects[i].position - centre).truncate().length()).fold(0.0, f32::max);
+            for step in 0..12 {
+                // the direction the fingers point, world frame
+                let yaw = step as f32 * std::f32::consts::FRAC_PI_6;
+                for slide in SLIDES {
+                    let (plan, touched) = plan_at(obs, hand, centre, yaw, slide, k as u32);
+                    let rank = rank(obs, &plan, touched, spread, k as u32);
+                    if best.as_ref().is_none_or(|(b, _)| rank > *b) {
+                        best = Some((rank, plan));
+                    }
+                }
+            }
+        }
+        best.map(|(_, plan)| plan)
+    }
+}
+
+/// Best highest: not where a round missed, feasible, walls clear, predicted count nearest k,
+/// fewest other objects under the hand, then the tightest cluster (ties keep the first: the
+/// smallest slide, the first yaw).
+type Rank = (bool, bool, bool, i32, i32, i32);
+
+fn rank(obs: &Observation, plan: &GraspPlan, touched: u32, spread: f32, k: u32) -> Rank {
+    let at = plan.position.truncate();
+    let missed = obs.missed.iter().any(|m| m.distance(at) < 0.01);
+    let walls = wall_overshoot(obs, at, plan.yaw) == 0.0;
+    let off = -(plan.predicted as i32 - k as i32).abs();
+    (!missed, plan.feasible, walls, off, -(touched as i32), -(spread * 1e4) as i32)
+}
+
+/// The clusters of k: each object with its k - 1 nearest in the plane, each set once.
+fn clusters(objects: &[ObservedObject], k: usize) -> Vec<Vec<usize>> {
+    let mut sets: Vec<Vec<usize>> = Vec::new();
+    for seed in 0..objects.len() {
+        let at = objects[seed].position.truncate();
+        let mut order: Vec<usize> = (0..objects.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (da, db) = (objects[a].position.truncate().distance_squared(at), objects[b].position.truncate().distance_squared(at));
+            da.total_cmp(&db).then(a.cmp(&b))
+        });
+        let mut set: Vec<usize> = order.into_iter().take(k).collect();
+        set.sort_unstable();
+        if !sets.contains(&set) {
+            sets.push(set);
+        }
+    }
+    sets
+}
+
+/// A point of the TCP frame at (tcp, fingers' yaw) in the world plane.
+fn to_world(tcp: Vec2, yaw: f32, p: Vec2) -> Vec2 {
+    // the TCP's y is along the fingers: the TCP frame is turned by yaw - 90 degrees
+    let (s, c) = (yaw - std::f32::consts::FRAC_PI_2).sin_cos();
+    tcp + Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y)
+}
+
+fn to_tcp(tcp: Vec2, yaw: f32, p: Vec2) -> Vec2 {
+    let (s, c) = (yaw - std::f32::consts::FRAC_PI_2).sin_cos();
+    let d = p - tcp;
+    Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+}
+
+/// How far the open hand's footprint reaches past the bin's inner floor [m], 0 when clear.
+fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
+    let (lo, hi) = FOOTPRINT;
+    [Vec2::new(lo.x, lo.y), Vec2::new(lo.x, hi.y), Vec2::new(hi.x, lo.y), Vec2::new(hi.x, hi.y)]
+        .into_iter()
+        .map(|c| {
+            let q = to_world(tcp, yaw, c);
+            (obs.floor_min - q).max(q - obs.floor_max).max(Vec2::ZERO).length()
+        })
+        .fold(0.0, f32::max)
+}
+
+/// The plan with the cluster's centre `slide` out along the fingers from the pinch, and how
+/// many objects lie under the open hand.
+fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32) {
+    let along = Vec2::new(yaw.cos(), yaw.sin());
+    let tcp = centre.truncate() - along * slide;
+    let inside = |(lo, hi): (Vec2, Vec2), margin: f32| {
+        obs.objects
+            .iter()
+            .filter(|o| {
+                let p = to_tcp(tcp, yaw, o.position.truncate());
+                p.cmpge(lo - Vec2::splat(margin)).all() && p.cmple(hi + Vec2::splat(margin)).all()
+            })
+            .count() as u32
+    };
+    let predicted = inside(SWEEP, 0.0);
+    // the closing fingers land on whatever else lies under the open hand
+    let touched = inside(FOOTPRINT, TOUCH_MARGIN);
+    let walls = wall_overshoot(obs, tcp, yaw) == 0.0;
+    let plan = GraspPlan {
+        feasible: predicted == k && touched == k && walls,
+        predicted,
+        position: Vec3::new(tcp.x, tcp.y, (centre.z + 0.0025).max(LOWEST_TCP)),
+        yaw,
+        // the softhand2 opens to a pre-shape, not an aperture
+        opening: 0.0,
+        force: hand.grip_force,
+        regrasp: false,
+        preshape: 0.0,
+        spread: 0.0,
+        stepping: false,
+    };
+    (plan, touched)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use engine::Quat;
+
+    fn cube(x: f32, y: f32) -> ObservedObject {
+        ObservedObject { position: Vec3::new(x, y, 0.0175), rotation: Quat::IDENTITY, half_extents: Vec3::splat(0.0175) }
+    }
+
+    fn observation(objects: Vec<ObservedObject>) -> Observation {
+        Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: "poses", missed: vec![] }
+    }
+
+    fn softhand() -> HandEnvelope {
+        super::super::envelope(&crate::hands::HandParams::builtin("softhand2").unwrap())
+    }
+
+    #[test]
+    fn frames_round_trip() {
+        let (tcp, yaw, p) = (Vec2::new(0.03, -0.02), 0.7, Vec2::new(0.01, 0.05));
+        assert!(to_tcp(tcp, yaw, to_world(tcp, yaw, p)).distance(p) < 1e-6);
+        // fingers along world +x at yaw 0: the TCP's +y goes to world +x
+        assert!(to_world(Vec2::ZERO, 0.0, Vec2::new(0.0, 1.0)).distance(Vec2::X) < 1e-6);
+    }
+
+    #[test]
+    fn a_lone_cube_in_the_middle_is_feasible_and_the_hand_stays_inside_the_walls() {
+        let obs = observation(vec![cube(0.0, 0.0)]);
+        let plan = ClusterDrag.plan(&obs, &softhand(), 1).unwrap();
+        assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
+        assert_eq!(wall_overshoot(&obs, plan.position.truncate(), plan.yaw), 0.0);
+        assert!((plan.position.z - LOWEST_TCP).abs() < 1e-6);
+    }
+
+    #[test]
+    fn two_touching_cubes_are_one_cluster_of_two_and_two_far_apart_are_not() {
+        let env = softhand();
+        let near = ClusterDrag.plan(&observation(vec![cube(-0.02, 0.0), cube(0.02, 0.0)]), &env, 2).unwrap();
+        assert!(near.feasible && near.predicted == 2, "{near:?}");
+        let far = ClusterDrag.plan(&observation(vec![cube(-0.12, -0.07), cube(0.12, 0.07)]), &env, 2).unwrap();
+        assert!(!far.feasible, "{far:?}");
+        // one of them alone is feasible (the other lies outside the sweep)
+        let one = ClusterDrag.plan(&observation(vec![cube(-0.05, 0.0), cube(0.12, -0.07)]), &env, 1).unwrap();
+        assert!(one.feasible && one.predicted == 1, "{one:?}");
+    }
+
+    #[test]
+    fn a_cube_in_a_corner_cannot_be_reached_clear_of_the_walls() {
+        let plan = ClusterDrag.plan(&observation(vec![cube(-0.13, -0.08)]), &softhand(), 1).unwrap();
+        assert!(!plan.feasible, "{plan:?}");
+    }
+}
