@@ -99,7 +99,7 @@ table! {
         z: f64 ["m"],
         /// grasp pose: yaw about world z
         yaw: f64 ["rad"],
-        /// planned aperture [m] (Robotiq, Barrett) or pre-shape synergy [0..1] (SoftHand-2)
+        /// planned aperture [m] (Robotiq, Barrett) or pre-shape synergy [-1..1] (SoftHand-2)
         aperture: f64 [""],
         /// grip force asked of the hand
         grip_force: f64 ["N"],

@@ -108,7 +108,7 @@ pub fn opo_round(
         y: target.y as f64,
         z: target.z as f64,
         yaw: plan.yaw as f64,
-        aperture: plan.opening as f64,
+        aperture: if env.hand == "softhand2" { plan.preshape } else { plan.opening } as f64,
         grip_force: plan.force as f64,
         feasible: plan.feasible,
         returning: false,
