@@ -53,6 +53,8 @@ fn main() {
             continue;
         }
         for (label, protocol, scenario, target, overrides) in cells {
+            // the softhand2 baseline is for surfaces (SPEC 6): its OPO cell runs on one
+            let (label, scenario) = if hand == "softhand2" && scenario == Scenario::Pile { ("opo p=2 surface", Scenario::Surface) } else { (label, scenario) };
             let list = specs(hand, protocol, scenario, target, trials, overrides);
             // one thread, fresh caches: settling counts, as in a sweep's first pass
             let ctx = TrialContext::new();

@@ -89,6 +89,8 @@ fn main() {
         let mut target = Vec3::new(o.position.x - off.x, o.position.y - off.y, env("Z", 0.03));
         if mode == "plan" {
             target = plan.position;
+            target.z = env("ZP", target.z);
+            target += q * Vec3::new(0.0, env("SHIFT", 0.0), 0.0);
         }
         let drag = q * Vec3::new(env("DX", 0.0), env("DY", 0.0), 0.0);
         world.hand.open(Opening::Synergies { close: env("S1", 0.0), preshape: env("PRE", 0.0) }).unwrap();
@@ -99,6 +101,13 @@ fn main() {
             world.move_tcp(target, yaw).unwrap();
         }
         world.hand.close(None).unwrap();
+        let drag_y = env("DRAGY", 0.0);
+        if drag_y != 0.0 {
+            let t = world.time();
+            world.run_until(t + env("TDRAG", 0.5) as f64).unwrap();
+            world.move_tcp(target + q * Vec3::new(0.0, drag_y, 0.0), yaw).unwrap();
+            target += q * Vec3::new(0.0, drag_y, 0.0);
+        }
         let g = world.until_grip(4.0, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing)).unwrap();
         if std::env::var("TRACE").is_ok() {
             for &b in world.objects() {

@@ -10,7 +10,7 @@ use super::count::{held, Counting};
 use super::world::{Interrupt, Phase, TrialWorld};
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
-use crate::strategies::{GraspPlan, HandEnvelope};
+use crate::strategies::{GraspPlan, HandEnvelope, DRAG_AFTER};
 use crate::trial::RoundRecord;
 
 /// the hold before counting [s]
@@ -73,6 +73,13 @@ pub fn opo_round(
     } else {
         world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
     }
+    let mut at = target;
+    if plan.drag != 0.0 {
+        let t = world.time();
+        world.run_until(t + DRAG_AFTER)?;
+        at += Vec3::new(plan.yaw.cos(), plan.yaw.sin(), 0.0) * plan.drag;
+        world.move_tcp(at, yaw)?;
+    }
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     if plan.regrasp {
         // open slightly and close again: loose extras fall away
@@ -85,7 +92,7 @@ pub fn opo_round(
 
     // lift
     world.phase = Phase::Lift;
-    let lift = Vec3::new(target.x, target.y, rim + LIFT_ABOVE_RIM);
+    let lift = Vec3::new(at.x, at.y, rim + LIFT_ABOVE_RIM);
     world.move_tcp(lift, yaw)?;
     let t3 = world.time();
 

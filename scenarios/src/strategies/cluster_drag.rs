@@ -4,7 +4,8 @@
 //! floor and its open fingers and thumb above the objects' tops. Closing, the fingers curl
 //! down and rake back towards the palm whatever lies under them, and the thumb swings in from
 //! the wrist side: objects under the hand end up squeezed between the thumb and the fingers
-//! (the way a person sweeps crumbs together). So the model a user can replace is a rectangle
+//! (the way a person sweeps crumbs together). Once the thumb is down the hand moves `DRAG`
+//! along its fingers while it closes, so the thumb pushes the objects into the fingers. So the model a user can replace is a rectangle
 //! in the TCP frame (fingers along +y, the thumb at -y): every object whose centre lies in
 //! `SWEEP` is taken, the fingers land on any other object under the open hand's `FOOTPRINT`,
 //! and the footprint must stay clear of the bin's walls (the open hand passes over the
@@ -38,6 +39,13 @@ const TOUCH_MARGIN: f32 = 0.01;
 /// Where along the fingers (TCP y) a cluster's centre may sit: at the pinch, or further out
 /// under the fingers, which rake it back [m].
 const SLIDES: [f32; 4] = [0.0, 0.02, 0.04, 0.06];
+/// How far the hand moves along its fingers while closing, starting `DRAG_AFTER` into the
+/// close (`protocols::opo_round`): the thumb, down by then, pushes the objects into the
+/// curling fingers. [assumption] chosen with `examples/softhand_probe.rs` (single cubes, 3 on
+/// the floor, 40 scenes: no drag 21, 0.03 m 28, 0.05-0.07 m 31, best started early) [m]
+pub const DRAG: f32 = 0.06;
+/// [s]
+pub const DRAG_AFTER: f64 = 0.3;
 /// The TCP's height above the floor at least: the palm then clears 35 mm objects and the
 /// curling fingertips reach the floor [m].
 const LOWEST_TCP: f32 = 0.02;
@@ -156,6 +164,8 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
     let predicted = inside(SWEEP, 0.0);
     // the closing fingers land on whatever else lies under the open hand
     let touched = inside(FOOTPRINT, TOUCH_MARGIN);
+    // the drag needs no check of its own: while the hand moves, the fingers curl back by about
+    // as much (fingertips 0.12 m out when open, 0.066 m by the drag's end)
     let walls = wall_overshoot(obs, tcp, yaw) == 0.0;
     let plan = GraspPlan {
         feasible: predicted == k && touched == k && walls,
@@ -169,6 +179,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
         preshape: 0.0,
         spread: 0.0,
         stepping: false,
+        drag: DRAG,
     };
     (plan, touched)
 }

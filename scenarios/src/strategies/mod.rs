@@ -11,7 +11,7 @@ mod observe;
 mod perceive;
 mod topdown;
 
-pub use cluster_drag::ClusterDrag;
+pub use cluster_drag::{ClusterDrag, DRAG_AFTER};
 pub use observe::{observe, ObservationNoise};
 pub use perceive::{perceive, segment, ObjectHint, ObservationKind, Segment};
 pub use topdown::{BarrettPaper, SinglePick, TopDown};
@@ -172,6 +172,9 @@ pub struct GraspPlan {
     /// barrett_bh8: close with the lab's stochastic finger routine instead of the force-capped
     /// close
     pub stepping: bool,
+    /// softhand2: how far the TCP moves along the fingers while the hand closes [m], so the
+    /// thumb, down first, rakes the objects towards the curling fingers (SPEC 6: the drag)
+    pub drag: f32,
 }
 
 /// The interface every planner implements.

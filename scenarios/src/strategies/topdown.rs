@@ -197,6 +197,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         preshape: 0.0,
         spread: 0.0,
         stepping: false,
+        drag: 0.0,
     };
     Some((plan, span))
 }
