@@ -29,7 +29,7 @@ use crate::objects::Catalogue;
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
 use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy};
-use crate::trial::{Protocol, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
+use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 
 /// Settings a sweep may override, by name, with their defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -130,14 +130,11 @@ impl TrialContext {
         let object = self.catalogue.get(&spec.cell.object).map_err(|e| SetupError(e.to_string()))?;
         let params = object.params().apply_overrides(&spec.overrides).map_err(SetupError)?;
         let mut scene = SceneSpec::new(object, spec.cell.scenario, spec.scene_seed).with_params(params);
-        if settings.n_objects > 0 {
-            scene = scene.with_count(settings.n_objects);
-        } else if spec.cell.protocol == Protocol::Apt && spec.cell.scenario == Scenario::Pile {
-            // APT needs N_target objects and a margin (SPEC section 4); a surface holds what
-            // fits in one layer
-            let count = scene.n_objects.max(spec.cell.target + 5);
-            scene = scene.with_count(count);
-        }
+        let count = match settings.n_objects {
+            0 => crate::scenes::trial_count(object, spec.cell.scenario, spec.cell.protocol, spec.cell.target, &scene.layout),
+            n => n,
+        };
+        scene = scene.with_count(count);
         self.scenes.get(&scene).map_err(|e| SetupError(e.to_string()))
     }
 

@@ -52,7 +52,7 @@ use engine::{BodyDef, BodyId, BodyKind, MassDef, MaterialDef, MaterialId, Model,
 use crate::objects::geometry::bounds;
 use crate::objects::{ObjectDef, ObjectParams};
 use crate::rng::{name_key, Rng};
-use crate::trial::Scenario;
+use crate::trial::{Protocol, Scenario};
 
 /// A body pose: the shape frame's position [m] and rotation.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -75,6 +75,18 @@ pub fn default_count(object: &ObjectDef, scenario: Scenario, layout: &Layout) ->
             let fit = (0.30 * layout.source.floor_area() / placement::footprint_area(&object.shape)).floor() as u32;
             fit.clamp(3, 12)
         }
+    }
+}
+
+/// The objects in a trial's scene when the sweep does not set them: `default_count`, and for
+/// an APT pile at least the target plus a margin of 5 (SPEC section 4), so that the target can
+/// be reached despite misses; a surface holds what fits in one layer, and PTA empties
+/// whatever there is.
+pub fn trial_count(object: &ObjectDef, scenario: Scenario, protocol: Protocol, target: u32, layout: &Layout) -> u32 {
+    let base = default_count(object, scenario, layout);
+    match (protocol, scenario) {
+        (Protocol::Apt, Scenario::Pile) => base.max(target + 5),
+        _ => base,
     }
 }
 

@@ -12,7 +12,7 @@ use super::names;
 use super::settings::{number_setting, Setting};
 use super::SweepError;
 use crate::objects::Catalogue;
-use crate::scenes::{default_count, Layout};
+use crate::scenes::{trial_count, Layout};
 use crate::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialSpec};
 
 /// Runs trials of a sweep. Implemented by the protocol runners of the benchmark, and by test
@@ -46,21 +46,16 @@ pub struct SkippedCell {
     pub variant: Option<u32>,
 }
 
-/// Objects in a cell's scene when the sweep does not set `n_objects`: the scene's default for
-/// the object and scenario (`scenes::default_count`: 30 in a pile, 12 on a surface, fewer for
-/// large objects), and for APT at least the target plus a margin of 5 (SPEC section 4), so that
-/// the target can be reached with misses. PTA empties whatever there is.
+/// Objects in a cell's scene when the sweep does not set `n_objects`: what the trial runner
+/// builds (`scenes::trial_count`: 30 in a pile, 12 on a surface, fewer for large objects, an
+/// APT pile at least the target plus 5); for a name outside the catalogue, 30 or 12.
 pub fn default_n_objects(object: &str, scenario: Scenario, protocol: Protocol, target: u32) -> u32 {
-    let base = match Catalogue::builtin().get(object) {
-        Ok(def) => default_count(def, scenario, &Layout::default()),
+    match Catalogue::builtin().get(object) {
+        Ok(def) => trial_count(def, scenario, protocol, target, &Layout::default()),
         Err(_) => match scenario {
             Scenario::Pile => 30,
             Scenario::Surface => 12,
         },
-    };
-    match protocol {
-        Protocol::Apt => base.max(target + 5),
-        Protocol::Opo | Protocol::Pta => base,
     }
 }
 
