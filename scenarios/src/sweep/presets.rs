@@ -33,14 +33,24 @@ pub fn preset(name: &str) -> Result<Sweep, SweepError> {
 mod tests {
     use super::*;
     use crate::sweep::check_sweep;
-    use crate::trial::Protocol;
+    use crate::trial::{Protocol, Scenario};
 
     #[test]
     fn presets_read_and_check() {
         for (name, _, _) in PRESETS {
             let sweep = preset(name).unwrap();
             assert_eq!(sweep.name, name);
-            assert_eq!(check_sweep(&sweep), Ok(Vec::new()));
+            let skipped = check_sweep(&sweep).unwrap();
+            // only APT targets above what one layer of a large object holds are skipped
+            let catalogue = crate::objects::Catalogue::builtin();
+            for s in &skipped {
+                let surface = crate::scenes::default_count(catalogue.get(&s.cell.object).unwrap(), Scenario::Surface, &crate::scenes::Layout::default());
+                assert!(s.cell.protocol == Protocol::Apt && s.cell.scenario == Scenario::Surface && s.cell.target > surface, "{name}: {s:?}");
+            }
+            match name {
+                "quick" => assert!(skipped.is_empty(), "{skipped:?}"),
+                _ => assert!(skipped.iter().any(|s| s.cell.object == "cuboid_l_s" && s.cell.target == 10), "{name}: {skipped:?}"),
+            }
         }
         assert!(preset("quik").unwrap_err().message.contains("did you mean 'quick'?"));
     }

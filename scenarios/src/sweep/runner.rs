@@ -60,8 +60,9 @@ pub fn default_n_objects(object: &str, scenario: Scenario, protocol: Protocol, t
 }
 
 /// The checks every runner of the built-in catalogue makes (`sweep::names`): hands and objects
-/// it knows (with the nearest name suggested) and no target above the scene's objects. Which
-/// cells a hand cannot do is the runner's to add. Skips nothing itself.
+/// it knows (with the nearest name suggested), no target above an `n_objects` the file sets,
+/// and the cells whose target is above what their scene holds by default, skipped with the
+/// reason. Which cells a hand cannot do is the runner's to add.
 pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
     for (i, hand) in sweep.hands.iter().enumerate() {
         if !names::HANDS.contains(&hand.as_str()) {
@@ -77,20 +78,16 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         }
     }
 
-    // targets against the objects in the scene, per override variant
+    // targets against an n_objects the file sets: the user's number, so an error
     for variant in sweep.variants() {
-        let n_override = number_setting(&variant, Setting::NObjects);
+        let Some(n) = number_setting(&variant, Setting::NObjects).map(|n| n as u32) else { continue };
         for (i, p) in sweep.protocols.iter().enumerate() {
             for (j, &target) in p.targets.iter().enumerate() {
                 for (&scenario, object) in sweep.scenarios.iter().flat_map(|s| sweep.objects.iter().map(move |o| (s, o))) {
-                    let n = n_override.map_or_else(|| default_n_objects(object, scenario, p.kind, target), |n| n as u32);
                     if target > n {
-                        let (key, source) = match n_override {
-                            Some(_) => (format!("protocol[{i}].targets[{j}]"), "n_objects in [overrides]"),
-                            None => (format!("protocol[{i}].targets[{j}]"), "the scenario's default"),
-                        };
+                        let key = format!("protocol[{i}].targets[{j}]");
                         return Err(SweepError::input(format!(
-                            "{}{} target {target} is more than the {n} objects of the {object} {} scene ({source}); lower the target or raise n_objects",
+                            "{}{} target {target} is more than the {n} objects of the {object} {} scene (n_objects in [overrides]); lower the target or raise n_objects",
                             sweep.at(&key),
                             p.kind.name(),
                             scenario.name()
@@ -101,5 +98,25 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         }
     }
 
-    Ok(Vec::new())
+    // targets against the scene's own count: a grid (a preset) may ask for more than a
+    // scene can hold, such as APT 10 on a surface of large objects; those cells are skipped
+    let mut skipped = Vec::new();
+    for cell in sweep.cells() {
+        if number_setting(&cell.settings, Setting::NObjects).is_some() {
+            continue;
+        }
+        let k = &cell.key;
+        let n = default_n_objects(&k.object, k.scenario, k.protocol, k.target);
+        if k.target > n {
+            let reason = format!(
+                "{} target {} is more than the {n} objects a {} scene of {} holds (one layer on the floor); set n_objects to change it",
+                k.protocol.name(),
+                k.target,
+                k.scenario.name(),
+                k.object
+            );
+            skipped.push(SkippedCell { cell: k.clone(), reason, variant: Some(cell.variant) });
+        }
+    }
+    Ok(skipped)
 }
