@@ -153,3 +153,16 @@ fn softhand_single_object_picking_by_cluster_and_drag() {
     println!("softhand2 single picks: {ok}/40");
     assert!(ok >= 19, "softhand2 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
 }
+
+/// APT and PTA trials record the strategy of their multi-object rounds: the SoftHand-2's own.
+#[test]
+fn transfer_trials_record_the_hands_strategy() {
+    let ctx = TrialContext::new();
+    for (hand, expect) in [("softhand2", "cluster_drag"), ("robotiq_2f85", "topdown")] {
+        let mut s = spec(hand, "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
+        s.overrides = vec![("scene.n_objects".into(), 3.0), ("protocol.round_limit".into(), 1.0)];
+        let r = run(&ctx, &s);
+        assert_eq!(r.strategy, expect, "{hand}");
+        assert!(r.rounds <= 1, "{hand}: {} rounds", r.rounds);
+    }
+}

@@ -297,7 +297,8 @@ fn run_transfers(
     let n = world.objects().len() as u32;
     let goal = if all { n } else { spec.cell.target };
     let limit = if settings.round_limit > 0 { settings.round_limit } else { 3 * n.max(goal) };
-    record.strategy = if settings.barrett_paper { "barrett_paper" } else { "topdown" }.into();
+    // the strategy of the multi-object rounds (single picks fall back to the hand's own)
+    record.strategy = settings.strategy_for(env, goal.max(2)).name().into();
     let mut round = 0;
     let mut missed = Vec::new();
     loop {
