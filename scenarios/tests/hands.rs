@@ -237,6 +237,30 @@ fn closing_on_nothing_ends_at_the_joint_limits() {
     }
 }
 
+/// The SoftHand-2's thumb opposes the fingers along the palm's length (TCP y): halfway
+/// through a close on nothing its tip is on the wrist side, below the palm, while the
+/// fingertips are out along +y; closed, thumb tip and index/middle fingertips meet near the
+/// TCP. An object under the palm is then squeezed between thumb and fingers, not swept out.
+#[test]
+fn softhand_thumb_comes_from_the_wrist_side_to_meet_the_fingertips() {
+    let tcp = Vec3::new(0.0, 0.0, 0.5);
+    let mut s = Scene::new(Settings::default(), 0.5);
+    let hand = s.hand("softhand2", tcp, Quat::IDENTITY);
+    let mut sim = s.build(hand);
+    let at = |sim: &Sim, name: &str| sim.state.body_position(&sim.model, sim.hand.link(name).unwrap().body) - tcp;
+    sim.controller.close(None).unwrap();
+    sim.run(0.6);
+    let (thumb, index) = (at(&sim, "thumb_distal"), at(&sim, "index_distal"));
+    assert!(thumb.y < -0.03 && thumb.z < 0.0, "thumb halfway: {thumb:?}");
+    assert!(index.y > 0.04, "index halfway: {index:?}");
+    sim.close_until_done(5.0);
+    sim.run(0.2);
+    let thumb = at(&sim, "thumb_distal");
+    let fingers = (at(&sim, "index_distal") + at(&sim, "middle_distal")) * 0.5;
+    println!("closed: thumb {thumb:?}, index and middle {fingers:?}");
+    assert!(thumb.distance(fingers) < 0.045 && thumb.y < fingers.y, "closed: thumb {thumb:?}, fingertips {fingers:?}");
+}
+
 // ----------------------------------------------------------------------------------------
 // Barrett BH8: breakaway
 
