@@ -100,6 +100,12 @@ fn main() {
         if drag.length() > 0.0 {
             world.move_tcp(target, yaw).unwrap();
         }
+        if std::env::var("TRACE").is_ok() {
+            for ob in &obs.objects {
+                let c = q.inverse() * (ob.position - target);
+                println!("  before: cube at {:.3},{:.3} (TCP frame)", c.x, c.y);
+            }
+        }
         world.hand.close(None).unwrap();
         let drag_y = env("DRAGY", 0.0);
         if drag_y != 0.0 {

@@ -5,9 +5,9 @@
 //! down and rake back towards the palm whatever lies under them, and the thumb swings in from
 //! the wrist side: objects under the hand end up squeezed between the thumb and the fingers
 //! (the way a person sweeps crumbs together). Once the thumb is down the hand moves `DRAG`
-//! along its fingers while it closes, so the thumb pushes the objects into the fingers. So the model a user can replace is a rectangle
-//! in the TCP frame (fingers along +y, the thumb at -y): every object whose centre lies in
-//! `SWEEP` is taken, the fingers land on any other object under the open hand's `FOOTPRINT`,
+//! along its fingers while it closes, so the thumb pushes the objects into the fingers. So the model a user can replace is
+//! a pair of rectangles in the TCP frame (fingers along +y, the thumb at -y): every object
+//! whose centre lies in `SWEEP` is taken, the fingers land on any other object under the open hand's `FOOTPRINT`,
 //! and the footprint must stay clear of the bin's walls (the open hand passes over the
 //! objects while descending; walls are taller).
 //!
@@ -30,8 +30,11 @@ use glam::Vec2;
 use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Strategy};
 use crate::trial::Scenario;
 
-/// What the closing hand takes, TCP frame: (min corner, max corner) of object centres [m].
-const SWEEP: (Vec2, Vec2) = (Vec2::new(-0.035, -0.04), Vec2::new(0.03, 0.095));
+/// What the closing hand takes, TCP frame: object centres in either rectangle (min corner,
+/// max corner) [m]: under the fingers, out to where they come down (with the drag), and the
+/// thumb's path from the wrist side. From traces with `examples/softhand_probe.rs TRACE=1`:
+/// with the thumb's path left out, 11 of 40 single picks on 6 cubes took a second cube.
+const SWEEP: [(Vec2, Vec2); 2] = [(Vec2::new(-0.035, -0.04), Vec2::new(0.03, 0.12)), (Vec2::new(-0.015, -0.10), Vec2::new(0.065, -0.03))];
 /// The open hand seen from above, TCP frame, with the fingers' and thumb's thickness [m].
 const FOOTPRINT: (Vec2, Vec2) = (Vec2::new(-0.042, -0.105), Vec2::new(0.07, 0.13));
 /// An object whose centre is this near the footprint touches the hand [m].
@@ -84,6 +87,11 @@ impl Strategy for ClusterDrag {
                         best = Some((rank, plan));
                     }
                 }
+            }
+        }
+        if std::env::var_os("DBG_PLAN").is_some() {
+            if let Some((r, _)) = &best {
+                eprintln!("rank {r:?}");
             }
         }
         best.map(|(_, plan)| plan)
@@ -152,18 +160,18 @@ fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
 fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32) {
     let along = Vec2::new(yaw.cos(), yaw.sin());
     let tcp = centre.truncate() - along * slide;
-    let inside = |(lo, hi): (Vec2, Vec2), margin: f32| {
+    let inside = |zones: &[(Vec2, Vec2)], margin: f32| {
         obs.objects
             .iter()
             .filter(|o| {
                 let p = to_tcp(tcp, yaw, o.position.truncate());
-                p.cmpge(lo - Vec2::splat(margin)).all() && p.cmple(hi + Vec2::splat(margin)).all()
+                zones.iter().any(|&(lo, hi)| p.cmpge(lo - Vec2::splat(margin)).all() && p.cmple(hi + Vec2::splat(margin)).all())
             })
             .count() as u32
     };
-    let predicted = inside(SWEEP, 0.0);
+    let predicted = inside(&SWEEP, 0.0);
     // the closing fingers land on whatever else lies under the open hand
-    let touched = inside(FOOTPRINT, TOUCH_MARGIN);
+    let touched = inside(&[FOOTPRINT], TOUCH_MARGIN);
     // the drag needs no check of its own: while the hand moves, the fingers curl back by about
     // as much (fingertips 0.12 m out when open, 0.066 m by the drag's end)
     let walls = wall_overshoot(obs, tcp, yaw) == 0.0;
