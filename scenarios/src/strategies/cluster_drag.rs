@@ -27,6 +27,7 @@
 use engine::Vec3;
 use glam::Vec2;
 
+use super::topdown::MISS_RADIUS;
 use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Strategy};
 use crate::trial::Scenario;
 
@@ -81,17 +82,12 @@ impl Strategy for ClusterDrag {
                 // the direction the fingers point, world frame
                 let yaw = step as f32 * std::f32::consts::FRAC_PI_6;
                 for slide in SLIDES {
-                    let (plan, touched) = plan_at(obs, hand, centre, yaw, slide, k as u32);
-                    let rank = rank(obs, &plan, touched, spread, k as u32);
+                    let (plan, touched, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
+                    let rank = rank(obs, &plan, touched, walls, spread, k as u32);
                     if best.as_ref().is_none_or(|(b, _)| rank > *b) {
                         best = Some((rank, plan));
                     }
                 }
-            }
-        }
-        if std::env::var_os("DBG_PLAN").is_some() {
-            if let Some((r, _)) = &best {
-                eprintln!("rank {r:?}");
             }
         }
         best.map(|(_, plan)| plan)
@@ -103,10 +99,9 @@ impl Strategy for ClusterDrag {
 /// smallest slide, the first yaw).
 type Rank = (bool, bool, bool, i32, i32, i32);
 
-fn rank(obs: &Observation, plan: &GraspPlan, touched: u32, spread: f32, k: u32) -> Rank {
+fn rank(obs: &Observation, plan: &GraspPlan, touched: u32, walls: bool, spread: f32, k: u32) -> Rank {
     let at = plan.position.truncate();
-    let missed = obs.missed.iter().any(|m| m.distance(at) < 0.01);
-    let walls = wall_overshoot(obs, at, plan.yaw) == 0.0;
+    let missed = obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS);
     let off = -(plan.predicted as i32 - k as i32).abs();
     (!missed, plan.feasible, walls, off, -(touched as i32), -(spread * 1e4) as i32)
 }
@@ -155,9 +150,9 @@ fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
         .fold(0.0, f32::max)
 }
 
-/// The plan with the cluster's centre `slide` out along the fingers from the pinch, and how
-/// many objects lie under the open hand.
-fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32) {
+/// The plan with the cluster's centre `slide` out along the fingers from the pinch, how many
+/// objects lie under the open hand, and whether it clears the walls.
+fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32, bool) {
     let along = Vec2::new(yaw.cos(), yaw.sin());
     let tcp = centre.truncate() - along * slide;
     let inside = |zones: &[(Vec2, Vec2)], margin: f32| {
@@ -189,7 +184,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
         stepping: false,
         drag: DRAG,
     };
-    (plan, touched)
+    (plan, touched, walls)
 }
 
 #[cfg(test)]

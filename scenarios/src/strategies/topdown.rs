@@ -203,7 +203,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 }
 
 /// how near an earlier miss a grasp counts as the same grasp again [m]
-const MISS_RADIUS: f32 = 0.01;
+pub(super) const MISS_RADIUS: f32 = 0.01;
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then with nothing under its fingers.
