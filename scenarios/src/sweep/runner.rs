@@ -81,18 +81,18 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
     // targets against an n_objects the file sets: the user's number, so an error
     for variant in sweep.variants() {
         let Some(n) = number_setting(&variant, Setting::NObjects).map(|n| n as u32) else { continue };
+        // the count is the same in every scene: the message names the first
+        let (Some(scenario), Some(object)) = (sweep.scenarios.first(), sweep.objects.first()) else { continue };
         for (i, p) in sweep.protocols.iter().enumerate() {
             for (j, &target) in p.targets.iter().enumerate() {
-                for (&scenario, object) in sweep.scenarios.iter().flat_map(|s| sweep.objects.iter().map(move |o| (s, o))) {
-                    if target > n {
-                        let key = format!("protocol[{i}].targets[{j}]");
-                        return Err(SweepError::input(format!(
-                            "{}{} target {target} is more than the {n} objects of the {object} {} scene (n_objects in [overrides]); lower the target or raise n_objects",
-                            sweep.at(&key),
-                            p.kind.name(),
-                            scenario.name()
-                        )));
-                    }
+                if target > n {
+                    let key = format!("protocol[{i}].targets[{j}]");
+                    return Err(SweepError::input(format!(
+                        "{}{} target {target} is more than the {n} objects of the {object} {} scene (n_objects in [overrides]); lower the target or raise n_objects",
+                        sweep.at(&key),
+                        p.kind.name(),
+                        scenario.name()
+                    )));
                 }
             }
         }
@@ -109,7 +109,7 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         let n = default_n_objects(&k.object, k.scenario, k.protocol, k.target);
         if k.target > n {
             let reason = format!(
-                "{} target {} is more than the {n} objects a {} scene of {} holds (one layer on the floor); set n_objects to change it",
+                "{} target {} is more than the {n} objects a {} scene of {} holds by default; set n_objects to change it",
                 k.protocol.name(),
                 k.target,
                 k.scenario.name(),
