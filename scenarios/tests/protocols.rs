@@ -17,6 +17,13 @@ fn spec(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target
     }
 }
 
+/// A single pick of cube_m_s from a 6-cube surface, with further overrides.
+fn sparse_pick(hand: &str, trial: u32, more: &[(&str, f64)]) -> TrialSpec {
+    let mut s = spec(hand, "cube_m_s", Scenario::Surface, Protocol::Opo, 1, trial);
+    s.overrides = std::iter::once(("scene.n_objects".to_string(), 6.0)).chain(more.iter().map(|&(k, v)| (k.to_string(), v))).collect();
+    s
+}
+
 fn run(ctx: &TrialContext, s: &TrialSpec) -> TrialRecord {
     ctx.run(s, &mut Workspace::new())
 }
@@ -97,12 +104,7 @@ fn single_object_picking_succeeds_on_a_surface() {
 #[test]
 fn barrett_single_object_picking_succeeds_on_a_sparse_surface() {
     let ctx = TrialContext::new();
-    let sparse = |t: u32| {
-        let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t);
-        s.overrides = vec![("scene.n_objects".into(), 6.0)];
-        s
-    };
-    let ok = (0..40).filter(|&t| run(&ctx, &sparse(t)).success).count();
+    let ok = (0..40).filter(|&t| run(&ctx, &sparse_pick("barrett_bh8", t, &[])).success).count();
     println!("barrett_bh8 single picks: {ok}/40");
     assert!(ok >= 32, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
 }
@@ -120,11 +122,7 @@ fn a_parallel_gripper_holds_two_far_more_often_than_four() {
 #[test]
 fn the_lab_barrett_routine_runs_as_its_own_strategy() {
     let ctx = TrialContext::new();
-    let paper = |t: u32| {
-        let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t);
-        s.overrides = vec![("scene.n_objects".into(), 6.0), ("strategy.name".into(), 1.0)];
-        s
-    };
+    let paper = |t: u32| sparse_pick("barrett_bh8", t, &[("strategy.name", 1.0)]);
     let records: Vec<TrialRecord> = (0..20).map(|t| run(&ctx, &paper(t))).collect();
     assert!(records.iter().all(|r| r.strategy == "barrett_paper"), "{:?}", records.iter().map(|r| &r.strategy).collect::<Vec<_>>());
     let ok = records.iter().filter(|r| r.success).count();
@@ -142,12 +140,7 @@ fn the_lab_barrett_routine_runs_as_its_own_strategy() {
 #[test]
 fn softhand_single_object_picking_by_cluster_and_drag() {
     let ctx = TrialContext::new();
-    let sparse = |t: u32| {
-        let mut s = spec("softhand2", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t);
-        s.overrides = vec![("scene.n_objects".into(), 6.0)];
-        s
-    };
-    let records: Vec<TrialRecord> = (0..40).map(|t| run(&ctx, &sparse(t))).collect();
+    let records: Vec<TrialRecord> = (0..40).map(|t| run(&ctx, &sparse_pick("softhand2", t, &[]))).collect();
     assert!(records.iter().all(|r| r.strategy == "cluster_drag"), "{:?}", records.iter().map(|r| &r.strategy).collect::<Vec<_>>());
     let ok = records.iter().filter(|r| r.success).count();
     println!("softhand2 single picks: {ok}/40");
