@@ -21,14 +21,21 @@ fn main() {
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin(&hand_name).unwrap();
     let env = envelope(&hand);
+    // SEEDS=test: the seeds of tests/protocols.rs; ONLY=3,7: just those trials
+    let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
+    let (seed0, sweep_seed) = if test_seeds { (0x5eed, 11) } else { (1000, 7) };
+    let only: Vec<u32> = std::env::var("ONLY").map(|v| v.split(',').map(|t| t.parse().unwrap()).collect()).unwrap_or_default();
     let mut ok = 0;
     for trial in 0..trials {
+        if !only.is_empty() && !only.contains(&trial) {
+            continue;
+        }
         let spec = TrialSpec {
             trial_id: trial as u64,
             cell: CellKey { protocol: Protocol::Opo, hand: hand_name.clone(), object: object.clone(), scenario, target: p },
             trial,
-            seed: 1000 + trial as u64,
-            scene_seed: scene_seed(7, &object, scenario, trial),
+            seed: seed0 + trial as u64,
+            scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
             overrides: vec![],
         };
         let mut settings = TrialSettings::default();
@@ -40,6 +47,16 @@ fn main() {
         let mut rng = Rng::new(spec.seed);
         let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
         let Some(mut plan) = scenarios::strategies::default_for(&env, p).plan(&obs, &env, p) else { continue };
+        if std::env::var("SHOW").is_ok() {
+            for o in &obs.objects {
+                let yaw = o.rotation.to_euler(glam::EulerRot::ZYX).0;
+                println!("   object {:.3} {:.3} {:.3} yaw {:.2}", o.position.x, o.position.y, o.position.z, yaw);
+            }
+            println!(
+                "   floor {:?} {:?}; plan {:.3} {:.3} {:.3} yaw {:.2} open {:.3} feasible {}",
+                obs.floor_min, obs.floor_max, plan.position.x, plan.position.y, plan.position.z, plan.yaw, plan.opening, plan.feasible
+            );
+        }
         let nearest = obs
             .objects
             .iter()

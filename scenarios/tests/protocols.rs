@@ -98,15 +98,14 @@ fn single_object_picking_succeeds_on_a_surface() {
 }
 
 /// The Barrett hand's open fingers reach 52 mm past the opening on both sides, so a 12-cube
-/// surface leaves it nowhere clear to descend; six cubes leave room. The issue asks 95 % (38 of
-/// 40); this model picks 34 of these 40 (85 %: a cube squeezed at its top edge near a wall
-/// tilts out), and the test holds it near there so that a regression shows.
+/// surface leaves it nowhere clear to descend (26 of 40 picks there, none judged feasible);
+/// six cubes leave room. The issue asks 95 % (38 of 40); 39 of these 40 when written.
 #[test]
 fn barrett_single_object_picking_succeeds_on_a_sparse_surface() {
     let ctx = TrialContext::new();
     let ok = (0..40).filter(|&t| run(&ctx, &sparse_pick("barrett_bh8", t, &[])).success).count();
     println!("barrett_bh8 single picks: {ok}/40");
-    assert!(ok >= 32, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
+    assert!(ok >= 38, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
 }
 
 #[test]
@@ -118,7 +117,7 @@ fn a_parallel_gripper_holds_two_far_more_often_than_four() {
 }
 
 /// The lab's Barrett routine, selected by `strategy = "barrett_paper"`: recorded as such,
-/// reproducible from the seed, and it picks cubes (16 of these 20 when written).
+/// reproducible from the seed, and it picks cubes (18 of these 20 when written).
 #[test]
 fn the_lab_barrett_routine_runs_as_its_own_strategy() {
     let ctx = TrialContext::new();

@@ -193,7 +193,13 @@ mod tests {
     use engine::Quat;
 
     fn cube(x: f32, y: f32) -> ObservedObject {
-        ObservedObject { position: Vec3::new(x, y, 0.0175), rotation: Quat::IDENTITY, half_extents: Vec3::splat(0.0175) }
+        ObservedObject {
+            position: Vec3::new(x, y, 0.0175),
+            rotation: Quat::IDENTITY,
+            half_extents: Vec3::splat(0.0175),
+            yaw: 0.0,
+            footprint: glam::Vec2::splat(0.0175),
+        }
     }
 
     fn observation(objects: Vec<ObservedObject>) -> Observation {

@@ -29,12 +29,23 @@ pub struct ObservedObject {
     pub rotation: Quat,
     /// half extents of its world bounding box [m]
     pub half_extents: Vec3,
+    /// the turn about world z of its footprint's frame (a box on a face: along one of its
+    /// sides) [rad]
+    pub yaw: f32,
+    /// half the length and width of its footprint in that frame [m]
+    pub footprint: glam::Vec2,
 }
 
 impl ObservedObject {
     /// height of its top [m]
     pub fn top(&self) -> f32 {
         self.position.z + self.half_extents.z
+    }
+
+    /// how far its footprint reaches from its centre along the unit `axis` in the plane [m]
+    pub fn reach_along(&self, axis: glam::Vec2) -> f32 {
+        let (s, c) = (axis.y * self.yaw.cos() - axis.x * self.yaw.sin(), axis.x * self.yaw.cos() + axis.y * self.yaw.sin());
+        self.footprint.x * c.abs() + self.footprint.y * s.abs()
     }
 }
 

@@ -38,8 +38,16 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
             rng.gaussian(0.0, noise.position as f64) as f32,
             rng.gaussian(0.0, noise.position as f64) as f32,
         );
-        let yaw = Quat::from_rotation_z(rng.gaussian(0.0, noise.yaw as f64) as f32);
-        seen.push(ObservedObject { position: position + jitter, rotation: yaw * rotation, half_extents: half });
+        let error = rng.gaussian(0.0, noise.yaw as f64) as f32;
+        let yaw = footprint_yaw(rotation) + error;
+        let footprint = model.body_shape[i].world_half_extents(Quat::from_rotation_z(-yaw) * rotation).truncate();
+        seen.push(ObservedObject { position: position + jitter, rotation: Quat::from_rotation_z(error) * rotation, half_extents: half, yaw, footprint });
     }
     Observation { objects: seen, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: "poses", missed: Vec::new() }
+}
+
+/// The yaw of the body axis that lies flattest (a box on a face: one of its sides).
+fn footprint_yaw(rotation: Quat) -> f32 {
+    let flattest = [Vec3::X, Vec3::Y, Vec3::Z].map(|a| rotation * a).into_iter().min_by(|a, b| a.z.abs().total_cmp(&b.z.abs())).unwrap_or(Vec3::X);
+    flattest.y.atan2(flattest.x)
 }

@@ -12,6 +12,12 @@
 //! goes to the set's centre in the plane, 0.3 half-heights above the set's mean centre (the
 //! fingertips then stop short of the layer below), never lower than the fingertips allow
 //! above the floor.
+//!
+//! A single pick also turns the closing axis up to 15 degrees off the object's faces and
+//! shifts the grasp centre along and across it, and keeps the candidate whose open fingers
+//! stay clear of the walls and land on no other object (else the one landing least deep on
+//! one), then the tightest span: one object leaves room to move the fingers off its
+//! neighbours, and fingers closing on a box's corners ride up over it.
 
 use engine::Vec3;
 use glam::Vec2;
@@ -111,71 +117,75 @@ fn clear_of_walls(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32
     wall_overshoot(obs, hand, centre, yaw, opening) == Vec2::ZERO
 }
 
-/// How many objects outside the closing box stand under the open fingers at (centre, yaw,
-/// opening), TCP at `centre`: the fingers would land on them while descending. The fingers'
-/// underside rises linearly by `outer_rise` over `outer_reach` from the fingertips out.
-fn under_fingers(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> u32 {
+/// How deep the open fingers at (centre, yaw, opening), TCP at `centre`, would land on the
+/// objects outside the closing box while descending: the most any object's top stands above
+/// the fingers' underside over it, zero when none does [m]. The underside rises linearly by
+/// `outer_rise` over `outer_reach` from the fingertips out.
+fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> f32 {
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let across = Vec2::new(-axis.y, axis.x);
     let lowest = centre.z - hand.reach_below;
     let inner = 0.5 * opening;
     obs.objects
         .iter()
-        .filter(|o| {
+        .filter_map(|o| {
             let d = (o.position - centre).truncate();
-            let r_along = (o.half_extents.x * axis.x).abs() + (o.half_extents.y * axis.y).abs();
-            let r_across = (o.half_extents.x * across.x).abs() + (o.half_extents.y * across.y).abs();
+            let (r_along, r_across) = (o.reach_along(axis), o.reach_along(across));
             let along = d.dot(axis).abs();
             let near = (along - r_along).max(inner);
-            let in_zone = along > inner && near < inner + hand.outer_reach;
+            // an object whose centre lies between the fingers but whose side reaches out
+            // under one of them is landed on as well
+            let in_zone = along + r_along > inner && near < inner + hand.outer_reach;
             let side = d.dot(across).abs() < hand.outer_half_width + r_across;
             let underside = lowest + hand.outer_rise * (near - inner) / hand.outer_reach;
-            in_zone && side && o.top() > underside
+            (in_zone && side).then(|| o.top() - underside)
         })
-        .count() as u32
+        .fold(0.0, f32::max)
 }
 
-/// A grasp centred on `set`, or none when it does not fit the hand; `turn` turns the closing
-/// axis from the set's principal direction [rad].
-fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, turn: f32) -> Option<(GraspPlan, f32)> {
+/// The closing axis for `set`: across the footprint of a single object (along its shorter
+/// side), else along the set's principal direction in the plane [rad].
+fn principal_yaw(set: &[&ObservedObject]) -> f32 {
+    if let [o] = set {
+        return if o.footprint.x <= o.footprint.y { o.yaw } else { o.yaw + std::f32::consts::FRAC_PI_2 };
+    }
+    let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32;
+    let (mut sxx, mut sxy, mut syy) = (0.0f32, 0.0f32, 0.0f32);
+    for o in set {
+        let d = o.position.truncate() - centre2;
+        sxx += d.x * d.x;
+        sxy += d.x * d.y;
+        syy += d.y * d.y;
+    }
+    0.5 * (2.0 * sxy).atan2(sxx - syy)
+}
+
+/// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
+/// (along the closing axis, across it) [m]; returns the plan and the set's span along the axis.
+fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2) -> (GraspPlan, f32) {
     let n = set.len() as f32;
     let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / n;
-    // principal direction of the set in the plane (for one object: its longer side)
-    let yaw = if set.len() == 1 {
-        let o = set[0];
-        if o.half_extents.x <= o.half_extents.y {
-            0.0
-        } else {
-            std::f32::consts::FRAC_PI_2
-        }
-    } else {
-        let (mut sxx, mut sxy, mut syy) = (0.0f32, 0.0f32, 0.0f32);
-        for o in set {
-            let d = o.position.truncate() - centre2;
-            sxx += d.x * d.x;
-            sxy += d.x * d.y;
-            syy += d.y * d.y;
-        }
-        0.5 * (2.0 * sxy).atan2(sxx - syy)
-    };
-    let yaw = yaw + turn;
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     // extent along the closing axis, objects' own size included
     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
     for o in set {
         let c = (o.position.truncate() - centre2).dot(axis);
-        let r = (o.half_extents.x * axis.x).abs() + (o.half_extents.y * axis.y).abs();
+        let r = o.reach_along(axis);
         lo = lo.min(c - r);
         hi = hi.max(c + r);
     }
     let span = hi - lo;
-    let mut centre2 = centre2 + axis * 0.5 * (lo + hi);
+    let across = Vec2::new(-axis.y, axis.x);
+    let middle = centre2 + axis * 0.5 * (lo + hi);
+    let mut centre2 = middle + axis * shift.x + across * shift.y;
     let opening = (span + 2.0 * CLEARANCE).min(hand.max_opening);
     // fingers that would strike a wall: move the grasp away from it, by at most the slack
     // the opening leaves around the set (then the set still fits between the fingers)
     let overshoot = wall_overshoot(obs, hand, centre2, yaw, opening);
     let slack = (0.5 * (opening - span)).max(0.0);
     centre2 -= overshoot.clamp(Vec2::splat(-slack), Vec2::splat(slack));
+    let off_axis = (centre2 - middle).dot(axis);
+    centre2 -= axis * (off_axis - off_axis.clamp(-slack, slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
     // touch a little above the mean centre height, so the fingertips stop short of the layer
@@ -185,7 +195,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     let position = Vec3::new(centre2.x, centre2.y, z);
     let predicted = swept(obs, hand, position, yaw, opening);
     let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
-    let fingers_clear = under_fingers(obs, hand, position, yaw, opening) == 0;
+    let fingers_clear = landing_depth(obs, hand, position, yaw, opening) == 0.0;
     let plan = GraspPlan {
         feasible: predicted == p && !too_wide && walls_ok && fingers_clear,
         predicted,
@@ -199,28 +209,65 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         stepping: false,
         drag: 0.0,
     };
-    Some((plan, span))
+    (plan, span)
 }
 
 /// how near an earlier miss a grasp counts as the same grasp again [m]
 pub(super) const MISS_RADIUS: f32 = 0.01;
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
-/// feasible, then clear of the walls, then with nothing under its fingers.
-fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> (bool, bool, bool, bool) {
+/// feasible, then clear of the walls, then landing least deep on objects under its fingers.
+#[derive(Copy, Clone, PartialEq, PartialOrd)]
+struct Rank(bool, bool, bool, f32);
+
+fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> Rank {
     let at = plan.position.truncate();
-    (
+    Rank(
         !obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS),
         plan.feasible,
         clear_of_walls(obs, hand, at, plan.yaw, plan.opening),
-        under_fingers(obs, hand, plan.position, plan.yaw, plan.opening) == 0,
+        -landing_depth(obs, hand, plan.position, plan.yaw, plan.opening),
     )
 }
 
-/// The best plan over seeds: feasible first, then clear of the walls, then the tightest span.
+/// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
+/// near its faces only, since fingers closing on a box's corners ride up over it
+const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
+/// shifts of a single pick's grasp centre across the closing axis [m]
+const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
+/// shifts along the closing axis, as shares of the slack the opening leaves
+const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
+
+/// The candidate grasps of a set: its principal direction and across it; for a single object
+/// also turns between and shifts of the centre, since one object leaves room to move the
+/// fingers off its neighbours. Each with its cost among equally ranked plans: the span along
+/// the closing axis (the tightest, for a box across its faces), and the shift.
+fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(GraspPlan, f32)> {
+    use std::f32::consts::FRAC_PI_2;
+    let base = principal_yaw(set);
+    if set.len() > 1 {
+        return [0.0, FRAC_PI_2].iter().map(|turn| grasp_of(obs, hand, set, p, base + turn, Vec2::ZERO)).collect();
+    }
+    let mut out = Vec::new();
+    for turn in SINGLE_TURNS {
+        let yaw = base + turn.to_radians();
+        let (_, span) = grasp_of(obs, hand, set, p, yaw, Vec2::ZERO);
+        let slack = CLEARANCE.min(0.5 * (hand.max_opening - span)).max(0.0);
+        for along in SINGLE_SHIFTS_ALONG {
+            for across in SINGLE_SHIFTS_ACROSS {
+                let shift = Vec2::new(along * slack, across);
+                let (plan, span) = grasp_of(obs, hand, set, p, yaw, shift);
+                out.push((plan, span + shift.length()));
+            }
+        }
+    }
+    out
+}
+
+/// The best plan over seeds: by `rank`, then the least cost.
 fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
     let layer = top_layer(obs);
-    let mut best: Option<(GraspPlan, f32)> = None;
+    let mut best: Option<(Rank, GraspPlan, f32)> = None;
     for &seed in &layer {
         let s = &obs.objects[seed];
         // the seed and its p - 1 nearest neighbours among all objects not far below it
@@ -234,23 +281,14 @@ fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan
             continue;
         }
         let set: Vec<&ObservedObject> = std::iter::once(seed).chain(others.into_iter().take(p as usize - 1)).map(|i| &obs.objects[i]).collect();
-        // the set's principal direction, and across it
-        for turn in [0.0, std::f32::consts::FRAC_PI_2] {
-            let Some((plan, span)) = grasp_of(obs, hand, &set, p, turn) else { continue };
-            let better = match &best {
-                None => true,
-                // then the tightest
-                Some((b, bspan)) => {
-                    let (mine, theirs) = (rank(obs, hand, &plan), rank(obs, hand, b));
-                    mine > theirs || (mine == theirs && span < *bspan)
-                }
-            };
-            if better {
-                best = Some((plan, span));
+        for (plan, cost) in candidates(obs, hand, &set, p) {
+            let mine = rank(obs, hand, &plan);
+            if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
+                best = Some((mine, plan, cost));
             }
         }
     }
-    best.map(|(plan, _)| plan)
+    best.map(|(_, plan, _)| plan)
 }
 
 impl Strategy for TopDown {
@@ -285,5 +323,64 @@ impl Strategy for SinglePick {
             plan.regrasp = false;
             plan
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use engine::Quat;
+
+    fn cube_at(x: f32, y: f32, yaw: f32) -> ObservedObject {
+        let h = 0.0175;
+        let (c, s) = (yaw.cos().abs(), yaw.sin().abs());
+        ObservedObject {
+            position: Vec3::new(x, y, h),
+            rotation: Quat::from_rotation_z(yaw),
+            half_extents: Vec3::new(h * (c + s), h * (c + s), h),
+            yaw,
+            footprint: Vec2::splat(h),
+        }
+    }
+
+    fn observation(objects: Vec<ObservedObject>) -> Observation {
+        Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: "poses", missed: vec![] }
+    }
+
+    fn barrett() -> HandEnvelope {
+        super::super::envelope(&crate::hands::HandParams::builtin("barrett_bh8").unwrap())
+    }
+
+    #[test]
+    fn a_footprint_reaches_along_an_axis_by_its_sides_projected() {
+        let o = ObservedObject { footprint: Vec2::new(0.02, 0.01), ..cube_at(0.0, 0.0, 30f32.to_radians()) };
+        let (c, s) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
+        assert!((o.reach_along(Vec2::X) - (0.02 * c + 0.01 * s)).abs() < 1e-6);
+        assert!((o.reach_along(Vec2::Y) - (0.02 * s + 0.01 * c)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_single_pick_closes_across_the_faces_of_a_turned_cube() {
+        let turned = 30f32.to_radians();
+        let plan = SinglePick.plan(&observation(vec![cube_at(0.0, 0.0, turned)]), &barrett(), 1).unwrap();
+        assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
+        let off = (plan.yaw - turned).rem_euclid(std::f32::consts::FRAC_PI_2);
+        assert!(off < 1e-4 || off > std::f32::consts::FRAC_PI_2 - 1e-4, "closing axis {:.3} rad off the faces", off);
+        // the opening is the cube's width plus the clearance, not its diagonal
+        assert!((plan.opening - (0.035 + 2.0 * CLEARANCE)).abs() < 1e-4, "{}", plan.opening);
+    }
+
+    #[test]
+    fn a_neighbour_beside_the_opening_that_reaches_under_a_finger_is_landed_on() {
+        let hand = barrett();
+        // centre 20 mm along the axis (inside half the 59 mm opening), 50 mm across: outside
+        // the closing box, but its side reaches 37.5 mm along, under the finger
+        let obs = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.02, 0.05, 0.0)]);
+        let centre = Vec3::new(0.0, 0.0, 0.033);
+        assert_eq!(swept(&obs, &hand, centre, 0.0, 0.059), 1);
+        assert!(landing_depth(&obs, &hand, centre, 0.0, 0.059) > 0.0);
+        // moved out of the fingers' width, it is clear
+        let clear = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.02, 0.06, 0.0)]);
+        assert_eq!(landing_depth(&clear, &hand, centre, 0.0, 0.059), 0.0);
     }
 }
