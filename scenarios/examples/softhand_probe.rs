@@ -67,8 +67,23 @@ fn main() {
         let q = engine::Quat::from_rotation_z(yaw);
         if mode == "fk" {
             let home = model.home.0;
-            world.hand.open(Opening::Synergies { close: 0.0, preshape: env("PRE", 0.0) }).unwrap();
+            world.hand.open(Opening::Synergies { close: env("S1", 0.0), preshape: env("PRE", 0.0) }).unwrap();
             world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
+            let t = world.time();
+            world.run_until(t + 0.5).unwrap();
+            // every link's box in the TCP frame: the open hand's footprint and lowest point
+            let (mut lo, mut hi) = (Vec3::splat(1.0), Vec3::splat(-1.0));
+            for l in &world.hand.hand().links {
+                let i = l.body as usize;
+                let c = world.state.body_position(world.model(), l.body) - home;
+                let h = world.model().body_shape[i].world_half_extents(world.state.body_rotation[i]);
+                lo = lo.min(c - h);
+                hi = hi.max(c + h);
+                if l.fingertip {
+                    println!("  open {} centre ({:.3},{:.3},{:.3}) lowest {:.3}", l.name, c.x, c.y, c.z, c.z - h.z);
+                }
+            }
+            println!("  open links span ({:.3},{:.3},{:.3})..({:.3},{:.3},{:.3})", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
             world.hand.close(None).unwrap();
             for k in 0..=6 {
                 let t = world.time();
@@ -107,12 +122,29 @@ fn main() {
             }
         }
         world.hand.close(None).unwrap();
-        let drag_y = env("DRAGY", 0.0);
+        let drag_y = env("DRAGY", if mode == "plan" { plan.drag } else { 0.0 });
         if drag_y != 0.0 {
             let t = world.time();
-            world.run_until(t + env("TDRAG", 0.5) as f64).unwrap();
+            world.run_until(t + env("TDRAG", if mode == "plan" { scenarios::strategies::DRAG_AFTER as f32 } else { 0.5 }) as f64).unwrap();
             world.move_tcp(target + q * Vec3::new(0.0, drag_y, 0.0), yaw).unwrap();
             target += q * Vec3::new(0.0, drag_y, 0.0);
+        }
+        if std::env::var("TT").is_ok() {
+            // joints every 50 ms through the close (TT=1)
+            for _ in 0..30 {
+                let t = world.time();
+                world.run_until(t + 0.05).unwrap();
+                let j: Vec<String> = world.hand.hand().joint_readings(&world.state).iter().map(|j| format!("{:5.2}", j.position)).collect();
+                let tip = world
+                    .hand
+                    .hand()
+                    .links
+                    .iter()
+                    .find(|l| l.name == "index_distal")
+                    .map(|l| q.inverse() * (world.state.body_position(world.model(), l.body) - target))
+                    .unwrap();
+                println!("  t {:.2} {:?} index tip {:.3},{:.3},{:.3} joints {}", world.time(), world.hand.status().grip, tip.x, tip.y, tip.z, j.join(" "));
+            }
         }
         let g = world.until_grip(4.0, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing)).unwrap();
         if std::env::var("TRACE").is_ok() {

@@ -131,11 +131,11 @@ fn the_lab_barrett_routine_runs_as_its_own_strategy() {
     assert_eq!((again.q, again.t_grasp, again.sim_steps), (records[3].q, records[3].t_grasp, records[3].sim_steps));
 }
 
-/// The SoftHand-2 picks by its cluster-and-drag grasp (`strategies::ClusterDrag`). Its open
-/// hand covers 0.11 x 0.235 m of the 0.30 x 0.20 m floor, so with six cubes a plan that touches
-/// no other cube and clears the walls is rare and most rounds are infeasible tries; it picked
-/// 28 of these 40 when written (the issue asks 95 %). The test holds it near there so that a
-/// regression shows, and checks the trial is recorded under the hand's own strategy.
+/// The SoftHand-2 picks by its cluster-and-drag grasp (`strategies::ClusterDrag`), coming
+/// down pre-closed so that it fits between the walls. It picked 37 of these 40 when written
+/// (and 168 of 180 on other seeds); the issue asks 95 % (38 of 40). The test holds it near
+/// there so that a regression shows, and checks the trial is recorded under the hand's own
+/// strategy.
 #[test]
 fn softhand_single_object_picking_by_cluster_and_drag() {
     let ctx = TrialContext::new();
@@ -143,7 +143,7 @@ fn softhand_single_object_picking_by_cluster_and_drag() {
     assert!(records.iter().all(|r| r.strategy == "cluster_drag"), "{:?}", records.iter().map(|r| &r.strategy).collect::<Vec<_>>());
     let ok = records.iter().filter(|r| r.success).count();
     println!("softhand2 single picks: {ok}/40");
-    assert!(ok >= 23, "softhand2 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
+    assert!(ok >= 36, "softhand2 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
 }
 
 /// APT and PTA trials record the strategy of their multi-object rounds: the SoftHand-2's own.

@@ -33,7 +33,7 @@ pub struct RoundOutcome {
 
 fn opening_for(env: &HandEnvelope, plan: &GraspPlan) -> Opening {
     match env.hand {
-        "softhand2" => Opening::Synergies { close: 0.0, preshape: plan.preshape },
+        "softhand2" => Opening::Synergies { close: plan.preclose, preshape: plan.preshape },
         _ => Opening::Aperture(plan.opening + env.aperture_offset),
     }
 }

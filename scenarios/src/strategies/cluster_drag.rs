@@ -1,28 +1,35 @@
 //! The SoftHand-2 baseline of SPEC section 6: cluster, (push,) drag and close.
 //!
-//! The hand comes down open and parallel to the table, its palm a few centimetres above the
-//! floor and its open fingers and thumb above the objects' tops. Closing, the fingers curl
-//! down and rake back towards the palm whatever lies under them, and the thumb swings in from
-//! the wrist side: objects under the hand end up squeezed between the thumb and the fingers
-//! (the way a person sweeps crumbs together). Once the thumb is down the hand moves `DRAG`
-//! along its fingers while it closes, so the thumb pushes the objects into the fingers. So the model a user can replace is
-//! a pair of rectangles in the TCP frame (fingers along +y, the thumb at -y): every object
-//! whose centre lies in `SWEEP` is taken, the fingers land on any other object under the open hand's `FOOTPRINT`,
-//! and the footprint must stay clear of the bin's walls (the open hand passes over the
-//! objects while descending; walls are taller).
+//! The hand comes down parallel to the table, its palm a few centimetres above the floor,
+//! already `PRECLOSE` into its close (the fingers curled part-way down, the thumb swung in
+//! front of the palm), so that its footprint is 0.08 x 0.2 m instead of the open hand's
+//! 0.11 x 0.24 m. Closing, the fingers curl down and rake back towards the palm whatever lies
+//! under them, and the thumb comes in from the wrist side: objects under the hand end up
+//! squeezed between the thumb and the fingers (the way a person sweeps crumbs together).
+//! Once the thumb is down the hand moves `DRAG` along its fingers while it closes, so the
+//! thumb pushes the objects into the fingers.
+//!
+//! So the model a user can replace is a pair of rectangles in the TCP frame (fingers along +y,
+//! the thumb at -y), `SWEEP`: the hand's footprint rectangle of the SPEC. It takes every object
+//! whose centre lies in it, touches any other object whose footprint reaches more than
+//! `TOUCH_MARGIN` short of its centre into it, and the hand's `FOOTPRINT` must stay clear of
+//! the bin's walls (the walls are taller than the hand is above the floor).
 //!
 //! To take `k` objects the planner clusters the objects in the plane into groups of `k`
 //! (each object with its `k - 1` nearest: the greedy form of constrained k-means), and for
-//! each cluster tries the hand's yaw in 30 degree steps and the TCP slid along the fingers;
-//! a plan is feasible when the sweep holds exactly the cluster, no other object lies under the
-//! footprint (SPEC: covers all k, touches no other) and the footprint is clear of the walls. When no plan is feasible it returns the best infeasible one (most walls clear,
-//! then the right count), so that a protocol round can still try; a user's planner that
-//! pushes objects apart or together first plugs in here.
+//! each cluster tries the hand's yaw in 15 degree steps and the TCP slid along the fingers;
+//! a plan is feasible when the sweep covers exactly the cluster and touches no other object
+//! (SPEC) and the footprint is clear of the walls. When no plan is feasible it returns the
+//! best infeasible one (walls clear, then the right count, then the fewest objects touched),
+//! so that a protocol round can still try; a user's planner that pushes objects apart or
+//! together first plugs in here.
 //!
 //! Figures from the hand's forward kinematics with the shipped `data/hands/softhand2.toml`
-//! (`examples/softhand_probe.rs MODE=fk` prints them): open, the fingertips reach 0.12 m
-//! along +y and the thumb tip 0.09 m along -y and 0.05 m along +x; closed on nothing, the
-//! fingertips and the thumb meet about the TCP.
+//! (`examples/softhand_probe.rs MODE=fk` prints them, `S1=0.35` at the pre-close): open, the
+//! fingertips reach 0.12 m along +y and the thumb tip 0.09 m along -y and 0.05 m along +x;
+//! pre-closed, the links span x -0.038..0.035 m and y -0.093..0.106 m, and the fingertips
+//! and the thumb tip hang 14-28 mm below the TCP (they meet the floor as the hand arrives and
+//! give); closed on nothing, the fingertips and the thumb meet about the TCP.
 
 use engine::Vec3;
 use glam::Vec2;
@@ -36,17 +43,29 @@ use crate::trial::Scenario;
 /// thumb's path from the wrist side. From traces with `examples/softhand_probe.rs TRACE=1`:
 /// with the thumb's path left out, 11 of 40 single picks on 6 cubes took a second cube.
 const SWEEP: [(Vec2, Vec2); 2] = [(Vec2::new(-0.035, -0.04), Vec2::new(0.03, 0.12)), (Vec2::new(-0.015, -0.10), Vec2::new(0.065, -0.03))];
-/// The open hand seen from above, TCP frame, with the fingers' and thumb's thickness [m].
-const FOOTPRINT: (Vec2, Vec2) = (Vec2::new(-0.042, -0.105), Vec2::new(0.07, 0.13));
-/// An object whose centre is this near the footprint touches the hand [m].
+/// An object whose centre is this near the sweep touches the hand: its footprint reaches
+/// 7.5 mm into the sweep for a 35 mm cube [m]. [assumption] Over 180 single picks on 6-cube
+/// surfaces (`examples/softhand_picks.rs`, pre-close 0.3) the margin changed the picks'
+/// success by at most 2 (164-166 of 180) but much what the planner judges feasible: 147 of
+/// 180 with none (143 of them held one), 63 with 0.01 m (62), 32 with 0.0175 m (32).
 const TOUCH_MARGIN: f32 = 0.01;
+/// The pre-closed hand seen from above, TCP frame: its links' span with 2-3 mm to spare [m].
+const FOOTPRINT: (Vec2, Vec2) = (Vec2::new(-0.04, -0.095), Vec2::new(0.038, 0.109));
+/// How far into its close (the first synergy) the hand is while it approaches. [assumption]
+/// Over those 180 picks, each with its own footprint for the walls: 110 held one at 0 (the
+/// open hand), 159 at 0.25, 164 at 0.3, 168 at 0.35, 167 at 0.4.
+pub const PRECLOSE: f32 = 0.35;
 /// Where along the fingers (TCP y) a cluster's centre may sit: at the pinch, or further out
 /// under the fingers, which rake it back [m].
 const SLIDES: [f32; 4] = [0.0, 0.02, 0.04, 0.06];
+/// The hand's yaws a plan tries, evenly over the turn: at pre-close 0.3, 24 held one in 165
+/// of the 180 picks, 12 in 162.
+const YAWS: usize = 24;
 /// How far the hand moves along its fingers while closing, starting `DRAG_AFTER` into the
 /// close (`protocols::opo_round`): the thumb, down by then, pushes the objects into the
 /// curling fingers. [assumption] chosen with `examples/softhand_probe.rs` (single cubes, 3 on
-/// the floor, 40 scenes: no drag 21, 0.03 m 28, 0.05-0.07 m 31, best started early) [m]
+/// the floor, 40 scenes: no drag 21, 0.03 m 28, 0.05-0.07 m 31, best started early; with the
+/// pre-close, no drag held one in 122 of the 180 picks) [m]
 pub const DRAG: f32 = 0.06;
 /// [s]
 pub const DRAG_AFTER: f64 = 0.3;
@@ -78,9 +97,9 @@ impl Strategy for ClusterDrag {
         for set in clusters(&obs.objects, k) {
             let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
             let spread = set.iter().map(|&i| (obs.objects[i].position - centre).truncate().length()).fold(0.0, f32::max);
-            for step in 0..12 {
+            for step in 0..YAWS {
                 // the direction the fingers point, world frame
-                let yaw = step as f32 * std::f32::consts::FRAC_PI_6;
+                let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
                 for slide in SLIDES {
                     let (plan, touched, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
                     let rank = rank(obs, &plan, touched, walls, spread, k as u32);
@@ -138,7 +157,8 @@ fn to_tcp(tcp: Vec2, yaw: f32, p: Vec2) -> Vec2 {
     Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
 }
 
-/// How far the open hand's footprint reaches past the bin's inner floor [m], 0 when clear.
+/// How far the pre-closed hand's footprint reaches past the bin's inner floor [m], 0 when
+/// clear.
 fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
     let (lo, hi) = FOOTPRINT;
     [Vec2::new(lo.x, lo.y), Vec2::new(lo.x, hi.y), Vec2::new(hi.x, lo.y), Vec2::new(hi.x, hi.y)]
@@ -151,7 +171,7 @@ fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
 }
 
 /// The plan with the cluster's centre `slide` out along the fingers from the pinch, how many
-/// objects lie under the open hand, and whether it clears the walls.
+/// objects the sweep touches, and whether the hand clears the walls.
 fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32, bool) {
     let along = Vec2::new(yaw.cos(), yaw.sin());
     let tcp = centre.truncate() - along * slide;
@@ -165,8 +185,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
             .count() as u32
     };
     let predicted = inside(&SWEEP, 0.0);
-    // the closing fingers land on whatever else lies under the open hand
-    let touched = inside(&[FOOTPRINT], TOUCH_MARGIN);
+    let touched = inside(&SWEEP, TOUCH_MARGIN);
     // the drag needs no check of its own: while the hand moves, the fingers curl back by about
     // as much (fingertips 0.12 m out when open, 0.066 m by the drag's end)
     let walls = wall_overshoot(obs, tcp, yaw) == 0.0;
@@ -183,6 +202,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
         spread: 0.0,
         stepping: false,
         drag: DRAG,
+        preclose: PRECLOSE,
     };
     (plan, touched, walls)
 }

@@ -186,6 +186,9 @@ pub struct GraspPlan {
     /// softhand2: how far the TCP moves along the fingers while the hand closes [m], so the
     /// thumb, down first, rakes the objects towards the curling fingers (SPEC 6: the drag)
     pub drag: f32,
+    /// softhand2: the closing synergy in [0, 1) the hand holds while it approaches, so its
+    /// open footprint is smaller
+    pub preclose: f32,
 }
 
 /// The interface every planner implements.

@@ -208,6 +208,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         spread: 0.0,
         stepping: false,
         drag: 0.0,
+        preclose: 0.0,
     };
     (plan, span)
 }
