@@ -54,7 +54,7 @@ const FOOTPRINT: (Vec2, Vec2) = (Vec2::new(-0.04, -0.095), Vec2::new(0.038, 0.10
 /// How far into its close (the first synergy) the hand is while it approaches. [assumption]
 /// Over those 180 picks, each with its own footprint for the walls: 110 held one at 0 (the
 /// open hand), 159 at 0.25, 164 at 0.3, 168 at 0.35, 167 at 0.4.
-pub const PRECLOSE: f32 = 0.35;
+const PRECLOSE: f32 = 0.35;
 /// Where along the fingers (TCP y) a cluster's centre may sit: at the pinch, or further out
 /// under the fingers, which rake it back [m].
 const SLIDES: [f32; 4] = [0.0, 0.02, 0.04, 0.06];
@@ -114,7 +114,7 @@ impl Strategy for ClusterDrag {
 }
 
 /// Best highest: not where a round missed, feasible, walls clear, predicted count nearest k,
-/// fewest other objects under the hand, then the tightest cluster (ties keep the first: the
+/// fewest other objects the sweep touches, then the tightest cluster (ties keep the first: the
 /// smallest slide, the first yaw).
 type Rank = (bool, bool, bool, i32, i32, i32);
 

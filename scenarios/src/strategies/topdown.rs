@@ -160,20 +160,31 @@ fn principal_yaw(set: &[&ObservedObject]) -> f32 {
     0.5 * (2.0 * sxy).atan2(sxx - syy)
 }
 
+/// The set's extent along the unit `axis` from `centre2`, objects' own size included: (low
+/// end, high end) [m].
+fn extent(set: &[&ObservedObject], centre2: Vec2, axis: Vec2) -> (f32, f32) {
+    set.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), o| {
+        let (c, r) = ((o.position.truncate() - centre2).dot(axis), o.reach_along(axis));
+        (lo.min(c - r), hi.max(c + r))
+    })
+}
+
+/// A candidate grasp with what ranking it needs: the set's span along the closing axis,
+/// whether the open fingers clear the walls and how deep they land on other objects.
+struct Candidate {
+    plan: GraspPlan,
+    span: f32,
+    walls_ok: bool,
+    landing: f32,
+}
+
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
-/// (along the closing axis, across it) [m]; returns the plan and the set's span along the axis.
-fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2) -> (GraspPlan, f32) {
+/// (along the closing axis, across it) [m].
+fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2) -> Candidate {
     let n = set.len() as f32;
     let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / n;
     let axis = Vec2::new(yaw.cos(), yaw.sin());
-    // extent along the closing axis, objects' own size included
-    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-    for o in set {
-        let c = (o.position.truncate() - centre2).dot(axis);
-        let r = o.reach_along(axis);
-        lo = lo.min(c - r);
-        hi = hi.max(c + r);
-    }
+    let (lo, hi) = extent(set, centre2, axis);
     let span = hi - lo;
     let across = Vec2::new(-axis.y, axis.x);
     let middle = centre2 + axis * 0.5 * (lo + hi);
@@ -195,9 +206,9 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     let position = Vec3::new(centre2.x, centre2.y, z);
     let predicted = swept(obs, hand, position, yaw, opening);
     let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
-    let fingers_clear = landing_depth(obs, hand, position, yaw, opening) == 0.0;
+    let landing = landing_depth(obs, hand, position, yaw, opening);
     let plan = GraspPlan {
-        feasible: predicted == p && !too_wide && walls_ok && fingers_clear,
+        feasible: predicted == p && !too_wide && walls_ok && landing == 0.0,
         predicted,
         position,
         yaw,
@@ -210,7 +221,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         drag: 0.0,
         preclose: 0.0,
     };
-    (plan, span)
+    Candidate { plan, span, walls_ok, landing }
 }
 
 /// how near an earlier miss a grasp counts as the same grasp again [m]
@@ -221,14 +232,9 @@ pub(super) const MISS_RADIUS: f32 = 0.01;
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
 struct Rank(bool, bool, bool, f32);
 
-fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan) -> Rank {
-    let at = plan.position.truncate();
-    Rank(
-        !obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS),
-        plan.feasible,
-        clear_of_walls(obs, hand, at, plan.yaw, plan.opening),
-        -landing_depth(obs, hand, plan.position, plan.yaw, plan.opening),
-    )
+fn rank(obs: &Observation, c: &Candidate) -> Rank {
+    let at = c.plan.position.truncate();
+    Rank(!obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS), c.plan.feasible, c.walls_ok, -c.landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
@@ -243,26 +249,34 @@ const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
 /// also turns between and shifts of the centre, since one object leaves room to move the
 /// fingers off its neighbours. Each with its cost among equally ranked plans: the span along
 /// the closing axis (the tightest, for a box across its faces), and the shift.
-fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(GraspPlan, f32)> {
+fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(Candidate, f32)> {
     use std::f32::consts::FRAC_PI_2;
     let base = principal_yaw(set);
-    if set.len() > 1 {
-        return [0.0, FRAC_PI_2].iter().map(|turn| grasp_of(obs, hand, set, p, base + turn, Vec2::ZERO)).collect();
-    }
-    let mut out = Vec::new();
-    for turn in SINGLE_TURNS {
-        let yaw = base + turn.to_radians();
-        let (_, span) = grasp_of(obs, hand, set, p, yaw, Vec2::ZERO);
-        let slack = CLEARANCE.min(0.5 * (hand.max_opening - span)).max(0.0);
-        for along in SINGLE_SHIFTS_ALONG {
-            for across in SINGLE_SHIFTS_ACROSS {
-                let shift = Vec2::new(along * slack, across);
-                let (plan, span) = grasp_of(obs, hand, set, p, yaw, shift);
-                out.push((plan, span + shift.length()));
+    if let [one] = set {
+        let mut out = Vec::new();
+        for turn in SINGLE_TURNS {
+            let yaw = base + turn.to_radians();
+            let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
+            let slack = CLEARANCE.min(0.5 * (hand.max_opening - (hi - lo))).max(0.0);
+            for along in SINGLE_SHIFTS_ALONG {
+                for across in SINGLE_SHIFTS_ACROSS {
+                    let shift = Vec2::new(along * slack, across);
+                    let c = grasp_of(obs, hand, set, p, yaw, shift);
+                    let cost = c.span + shift.length();
+                    out.push((c, cost));
+                }
             }
         }
+        return out;
     }
-    out
+    [0.0, FRAC_PI_2]
+        .iter()
+        .map(|turn| {
+            let c = grasp_of(obs, hand, set, p, base + turn, Vec2::ZERO);
+            let cost = c.span;
+            (c, cost)
+        })
+        .collect()
 }
 
 /// The best plan over seeds: by `rank`, then the least cost.
@@ -282,10 +296,10 @@ fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan
             continue;
         }
         let set: Vec<&ObservedObject> = std::iter::once(seed).chain(others.into_iter().take(p as usize - 1)).map(|i| &obs.objects[i]).collect();
-        for (plan, cost) in candidates(obs, hand, &set, p) {
-            let mine = rank(obs, hand, &plan);
+        for (c, cost) in candidates(obs, hand, &set, p) {
+            let mine = rank(obs, &c);
             if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
-                best = Some((mine, plan, cost));
+                best = Some((mine, c.plan, cost));
             }
         }
     }
