@@ -10,7 +10,7 @@ use super::count::{held, Counting};
 use super::world::{Interrupt, Phase, TrialWorld};
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
-use crate::strategies::{GraspPlan, HandEnvelope, DRAG_AFTER};
+use crate::strategies::{GraspPlan, HandEnvelope, OpensBy, DRAG_AFTER};
 use crate::trial::RoundRecord;
 
 /// the hold before counting [s]
@@ -32,9 +32,9 @@ pub struct RoundOutcome {
 }
 
 fn opening_for(env: &HandEnvelope, plan: &GraspPlan) -> Opening {
-    match env.hand {
-        "softhand2" => Opening::Synergies { close: plan.preclose, preshape: plan.preshape },
-        _ => Opening::Aperture(plan.opening + env.aperture_offset),
+    match env.opens_by {
+        OpensBy::Synergies => Opening::Synergies { close: plan.preclose, preshape: plan.preshape },
+        OpensBy::Aperture => Opening::Aperture(plan.opening + env.aperture_offset),
     }
 }
 
@@ -57,7 +57,7 @@ pub fn opo_round(
 
     // approach: over the grasp, open, descend
     world.phase = Phase::Approach;
-    if env.hand == "barrett_bh8" {
+    if env.spreads {
         world.hand.set_spread(plan.spread).map_err(|e| Interrupt::Diverged(e.0))?;
     }
     world.hand.open(opening_for(env, plan)).map_err(|e| Interrupt::Diverged(e.0))?;
@@ -115,7 +115,10 @@ pub fn opo_round(
         y: target.y as f64,
         z: target.z as f64,
         yaw: plan.yaw as f64,
-        aperture: if env.hand == "softhand2" { plan.preshape } else { plan.opening } as f64,
+        aperture: match env.opens_by {
+            OpensBy::Synergies => plan.preshape,
+            OpensBy::Aperture => plan.opening,
+        } as f64,
         grip_force: plan.force as f64,
         feasible: plan.feasible,
         returning: false,

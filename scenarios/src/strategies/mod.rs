@@ -98,6 +98,18 @@ pub struct HandEnvelope {
     pub grip_force: f32,
     /// whether the hand re-grasps to shed extra objects (Barrett)
     pub can_regrasp: bool,
+    /// whether the hand opens to an aperture (Robotiq, Barrett) or to synergy values
+    /// (SoftHand-2: a plan's `preclose` and `preshape`)
+    pub opens_by: OpensBy,
+    /// whether the hand spreads its fingers to a plan's `spread` before approaching (Barrett)
+    pub spreads: bool,
+}
+
+/// How a hand is told to open.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum OpensBy {
+    Aperture,
+    Synergies,
 }
 
 /// The closing volume of each model, from its parameters where they say it.
@@ -117,6 +129,8 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             closing_yaw: 0.0,
             grip_force: p.drive.grip_force,
             can_regrasp: false,
+            opens_by: OpensBy::Aperture,
+            spreads: false,
         },
         // With the spread at 0, fingers 1 and 2 close side by side against finger 3 like a wide
         // parallel gripper across the TCP's y. Open to a 60 mm aperture the fingertips hang
@@ -138,6 +152,8 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 closing_yaw: FRAC_PI_2,
                 grip_force: p.drive.fingertip_force,
                 can_regrasp: true,
+                opens_by: OpensBy::Aperture,
+                spreads: true,
             }
         }
         // [assumption] the SoftHand-2 closes the thumb (at the palm's -y) against the fingers
@@ -155,6 +171,8 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             closing_yaw: FRAC_PI_2,
             grip_force: p.drive.grasp_force,
             can_regrasp: false,
+            opens_by: OpensBy::Synergies,
+            spreads: false,
         },
     }
 }
