@@ -158,3 +158,64 @@ fn transfer_trials_record_the_hands_strategy() {
         assert!(r.rounds <= 1, "{hand}: {} rounds", r.rounds);
     }
 }
+
+/// A user's planner runs every round of a trial, single picks included, and the record names
+/// it; one that never finds a grasp ends an OPO trial as infeasible.
+#[test]
+fn a_users_planner_plans_every_round_and_is_recorded() {
+    use scenarios::strategies::{GraspPlan, HandEnvelope, Observation, SinglePick, Strategy};
+    use std::sync::atomic::{AtomicU32, Ordering};
+    use std::sync::Arc;
+
+    /// single-object picking under another name, counting the plans it was asked for
+    struct Mine(Arc<AtomicU32>);
+    impl Strategy for Mine {
+        fn name(&self) -> &'static str {
+            "mine"
+        }
+        fn unsuitable(&self, _hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
+            None
+        }
+        fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
+            self.0.fetch_add(1, Ordering::Relaxed);
+            if p == 1 {
+                SinglePick.plan(observation, hand, 1)
+            } else {
+                None
+            }
+        }
+    }
+    struct Nothing;
+    impl Strategy for Nothing {
+        fn name(&self) -> &'static str {
+            "nothing"
+        }
+        fn unsuitable(&self, _hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
+            None
+        }
+        fn plan(&self, _observation: &Observation, _hand: &HandEnvelope, _p: u32) -> Option<GraspPlan> {
+            None
+        }
+    }
+
+    let calls = Arc::new(AtomicU32::new(0));
+    let ctx = TrialContext::new().with_planner(Mine(calls.clone()));
+    let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
+    s.overrides = vec![("scene.n_objects".into(), 3.0)];
+    let r = run(&ctx, &s);
+    assert_eq!(r.strategy, "mine");
+    // every round asks for as many as remain, up to the Robotiq's two, then down to one
+    assert!(r.rounds >= 3, "{r:?}");
+    let mut remaining = 3;
+    let mut asked = 0;
+    for round in &r.round_records {
+        asked += remaining.min(2);
+        remaining -= round.q;
+    }
+    assert_eq!(calls.load(Ordering::Relaxed), asked, "{r:?}");
+    assert!(r.round_records.iter().all(|x| x.p == 1), "{:?}", r.round_records);
+
+    let none = TrialContext::new().with_planner(Nothing);
+    let r = run(&none, &spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0));
+    assert_eq!((r.strategy.as_str(), r.status), ("nothing", TrialStatus::Infeasible));
+}

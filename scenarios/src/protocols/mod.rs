@@ -50,6 +50,40 @@ pub struct TrialSettings {
     pub camera_noise: f32,
     /// the lab's Barrett routine (`strategy = "barrett_paper"`) instead of the planned grasp
     pub barrett_paper: bool,
+    /// a user's planner for every round instead of the built-in strategies
+    /// (`TrialContext::with_planner`)
+    pub planner: Option<Planner>,
+}
+
+/// A user's planner, shared by every trial that runs it; trials compare equal when they
+/// share the same one.
+#[derive(Clone)]
+pub struct Planner(pub Arc<dyn Strategy>);
+
+impl std::fmt::Debug for Planner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Planner({})", self.0.name())
+    }
+}
+
+impl PartialEq for Planner {
+    fn eq(&self, other: &Planner) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Strategy for Planner {
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+
+    fn unsuitable(&self, hand: &strategies::HandEnvelope, scenario: crate::trial::Scenario) -> Option<String> {
+        self.0.unsuitable(hand, scenario)
+    }
+
+    fn plan(&self, observation: &strategies::Observation, hand: &strategies::HandEnvelope, p: u32) -> Option<strategies::GraspPlan> {
+        self.0.plan(observation, hand, p)
+    }
 }
 
 impl Default for TrialSettings {
@@ -64,6 +98,7 @@ impl Default for TrialSettings {
             // `DepthCamera::over`'s: 3.1 mm a pixel on the floor, a 25 mm object 8 pixels across
             camera_resolution: (160, 120),
             camera_noise: 0.001,
+            planner: None,
             barrett_paper: false,
         }
     }
@@ -72,7 +107,9 @@ impl Default for TrialSettings {
 impl TrialSettings {
     /// The strategy a round aiming at `p` uses under these settings.
     pub fn strategy_for(&self, env: &strategies::HandEnvelope, p: u32) -> Box<dyn Strategy> {
-        if self.barrett_paper {
+        if let Some(planner) = &self.planner {
+            Box::new(planner.clone())
+        } else if self.barrett_paper {
             Box::new(strategies::BarrettPaper)
         } else {
             strategies::default_for(env, p)
@@ -107,11 +144,12 @@ pub struct TrialContext {
     pub catalogue: &'static Catalogue,
     pub scenes: SceneCache,
     models: Mutex<BTreeMap<ModelKey, Arc<TrialModel>>>,
+    planner: Option<Planner>,
 }
 
 impl Default for TrialContext {
     fn default() -> Self {
-        TrialContext { catalogue: Catalogue::builtin(), scenes: SceneCache::new(), models: Mutex::new(BTreeMap::new()) }
+        TrialContext { catalogue: Catalogue::builtin(), scenes: SceneCache::new(), models: Mutex::new(BTreeMap::new()), planner: None }
     }
 }
 
@@ -123,6 +161,13 @@ pub struct SetupError(pub String);
 impl TrialContext {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Runs every round of its trials with a user's planner instead of the built-in
+    /// strategies (which the sweep's `strategy` setting chooses among); records name it.
+    pub fn with_planner(mut self, planner: impl Strategy + 'static) -> Self {
+        self.planner = Some(Planner(Arc::new(planner)));
+        self
     }
 
     /// The scene of a trial.
@@ -157,7 +202,7 @@ impl TrialContext {
     /// Runs one trial and says where its wall time went.
     pub fn run_profiled(&self, spec: &TrialSpec, ws: &mut Workspace) -> (TrialRecord, PhaseTimes) {
         let clock = Instant::now();
-        let settings = TrialSettings::default().apply(&spec.overrides);
+        let settings = TrialSettings { planner: self.planner.clone(), ..TrialSettings::default().apply(&spec.overrides) };
         let mut record = empty_record(spec, &settings);
         let setup = (|| {
             let hand = HandParams::builtin(&spec.cell.hand).map_err(|e| SetupError(e.0))?;

@@ -7,7 +7,8 @@ use crate::hands::HandParams;
 use crate::strategies::envelope;
 use crate::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
 
-/// Runs trials through the OPO, APT and PTA protocols with the built-in strategies.
+/// Runs trials through the OPO, APT and PTA protocols with the built-in strategies, or with
+/// a user's planner (`ProtocolRunner { context: TrialContext::new().with_planner(..) }`).
 #[derive(Default)]
 pub struct ProtocolRunner {
     pub context: TrialContext,
@@ -36,7 +37,8 @@ impl TrialRunner for ProtocolRunner {
         for cell in sweep.cells() {
             let Ok(hand) = HandParams::builtin(&cell.key.hand) else { continue };
             let env = envelope(&hand);
-            let settings = crate::protocols::TrialSettings::default().apply(&cell.settings);
+            let settings =
+                crate::protocols::TrialSettings { planner: self.context.planner.clone(), ..crate::protocols::TrialSettings::default().apply(&cell.settings) };
             let strategy = settings.strategy_for(&env, cell.key.target.max(1));
             if let Some(reason) = strategy.unsuitable(&env, cell.key.scenario) {
                 if !skipped.iter().any(|s: &SkippedCell| s.cell == cell.key && s.variant.is_none_or(|v| v == cell.variant)) {
