@@ -167,39 +167,28 @@ fn a_users_planner_plans_every_round_and_is_recorded() {
     use std::sync::atomic::{AtomicU32, Ordering};
     use std::sync::Arc;
 
-    /// single-object picking under another name, counting the plans it was asked for
-    struct Mine(Arc<AtomicU32>);
+    /// single-object picking under its own name, counting the plans it is asked for; or,
+    /// when it does not `pick`, never finding a grasp
+    struct Mine {
+        name: &'static str,
+        pick: bool,
+        calls: Arc<AtomicU32>,
+    }
     impl Strategy for Mine {
         fn name(&self) -> &'static str {
-            "mine"
+            self.name
         }
         fn unsuitable(&self, _hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
             None
         }
         fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
-            self.0.fetch_add(1, Ordering::Relaxed);
-            if p == 1 {
-                SinglePick.plan(observation, hand, 1)
-            } else {
-                None
-            }
-        }
-    }
-    struct Nothing;
-    impl Strategy for Nothing {
-        fn name(&self) -> &'static str {
-            "nothing"
-        }
-        fn unsuitable(&self, _hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
-            None
-        }
-        fn plan(&self, _observation: &Observation, _hand: &HandEnvelope, _p: u32) -> Option<GraspPlan> {
-            None
+            self.calls.fetch_add(1, Ordering::Relaxed);
+            (self.pick && p == 1).then(|| SinglePick.plan(observation, hand, 1)).flatten()
         }
     }
 
     let calls = Arc::new(AtomicU32::new(0));
-    let ctx = TrialContext::new().with_planner(Mine(calls.clone()));
+    let ctx = TrialContext::new().with_planner(Mine { name: "mine", pick: true, calls: calls.clone() });
     let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
     s.overrides = vec![("scene.n_objects".into(), 3.0)];
     let r = run(&ctx, &s);
@@ -215,7 +204,7 @@ fn a_users_planner_plans_every_round_and_is_recorded() {
     assert_eq!(calls.load(Ordering::Relaxed), asked, "{r:?}");
     assert!(r.round_records.iter().all(|x| x.p == 1), "{:?}", r.round_records);
 
-    let none = TrialContext::new().with_planner(Nothing);
+    let none = TrialContext::new().with_planner(Mine { name: "nothing", pick: false, calls: Arc::default() });
     let r = run(&none, &spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0));
     assert_eq!((r.strategy.as_str(), r.status), ("nothing", TrialStatus::Infeasible));
 }

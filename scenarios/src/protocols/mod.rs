@@ -170,6 +170,11 @@ impl TrialContext {
         self
     }
 
+    /// A trial's settings: the defaults with `overrides` applied, and this context's planner.
+    pub fn settings(&self, overrides: &[(String, f64)]) -> TrialSettings {
+        TrialSettings { planner: self.planner.clone(), ..TrialSettings::default().apply(overrides) }
+    }
+
     /// The scene of a trial.
     pub fn scene(&self, spec: &TrialSpec, settings: &TrialSettings) -> Result<Arc<SettledScene>, SetupError> {
         let object = self.catalogue.get(&spec.cell.object).map_err(|e| SetupError(e.to_string()))?;
@@ -202,7 +207,7 @@ impl TrialContext {
     /// Runs one trial and says where its wall time went.
     pub fn run_profiled(&self, spec: &TrialSpec, ws: &mut Workspace) -> (TrialRecord, PhaseTimes) {
         let clock = Instant::now();
-        let settings = TrialSettings { planner: self.planner.clone(), ..TrialSettings::default().apply(&spec.overrides) };
+        let settings = self.settings(&spec.overrides);
         let mut record = empty_record(spec, &settings);
         let setup = (|| {
             let hand = HandParams::builtin(&spec.cell.hand).map_err(|e| SetupError(e.0))?;

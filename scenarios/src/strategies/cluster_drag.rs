@@ -34,7 +34,6 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::topdown::MISS_RADIUS;
 use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Strategy};
 use crate::trial::Scenario;
 
@@ -119,8 +118,7 @@ impl Strategy for ClusterDrag {
 type Rank = (bool, bool, bool, i32, i32, i32);
 
 fn rank(obs: &Observation, plan: &GraspPlan, touched: u32, walls: bool, spread: f32, k: u32) -> Rank {
-    let at = plan.position.truncate();
-    let missed = obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS);
+    let missed = obs.missed_at(plan.position.truncate());
     let off = -(plan.predicted as i32 - k as i32).abs();
     (!missed, plan.feasible, walls, off, -(touched as i32), -(spread * 1e4) as i32)
 }
@@ -175,17 +173,18 @@ fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
 fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32, bool) {
     let along = Vec2::new(yaw.cos(), yaw.sin());
     let tcp = centre.truncate() - along * slide;
-    let inside = |zones: &[(Vec2, Vec2)], margin: f32| {
+    // objects whose centre lies in the sweep grown by `margin`
+    let in_sweep = |margin: f32| {
         obs.objects
             .iter()
             .filter(|o| {
                 let p = to_tcp(tcp, yaw, o.position.truncate());
-                zones.iter().any(|&(lo, hi)| p.cmpge(lo - Vec2::splat(margin)).all() && p.cmple(hi + Vec2::splat(margin)).all())
+                SWEEP.iter().any(|&(lo, hi)| p.cmpge(lo - Vec2::splat(margin)).all() && p.cmple(hi + Vec2::splat(margin)).all())
             })
             .count() as u32
     };
-    let predicted = inside(&SWEEP, 0.0);
-    let touched = inside(&SWEEP, TOUCH_MARGIN);
+    let predicted = in_sweep(0.0);
+    let touched = in_sweep(TOUCH_MARGIN);
     // the drag needs no check of its own: while the hand moves, the fingers curl back by about
     // as much (fingertips 0.12 m out when open, 0.066 m by the drag's end)
     let walls = wall_overshoot(obs, tcp, yaw) == 0.0;

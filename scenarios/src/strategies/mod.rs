@@ -66,6 +66,16 @@ pub struct Observation {
     pub missed: Vec<glam::Vec2>,
 }
 
+/// how near an earlier miss a grasp counts as the same grasp again [m]
+const MISS_RADIUS: f32 = 0.01;
+
+impl Observation {
+    /// whether a grasp centred at `at` (in the plane) is where an earlier round missed
+    pub fn missed_at(&self, at: glam::Vec2) -> bool {
+        self.missed.iter().any(|m| m.distance(at) < MISS_RADIUS)
+    }
+}
+
 /// The closing volume of a hand, as a planner needs it: a box below the TCP that the fingers
 /// sweep while closing along the hand's closing axis, and the footprint of the open hand that
 /// must stay clear of the bin's walls.

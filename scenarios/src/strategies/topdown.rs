@@ -224,17 +224,13 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     Candidate { plan, span, walls_ok, landing }
 }
 
-/// how near an earlier miss a grasp counts as the same grasp again [m]
-pub(super) const MISS_RADIUS: f32 = 0.01;
-
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then landing least deep on objects under its fingers.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
 struct Rank(bool, bool, bool, f32);
 
 fn rank(obs: &Observation, c: &Candidate) -> Rank {
-    let at = c.plan.position.truncate();
-    Rank(!obs.missed.iter().any(|m| m.distance(at) < MISS_RADIUS), c.plan.feasible, c.walls_ok, -c.landing)
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, -c.landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
