@@ -89,7 +89,11 @@ fn main() {
             trace(&mut world, &env, &plan, plan.position);
             continue;
         }
-        match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng) {
+        let source = model.layout.source;
+        let mut relook = |w: &TrialWorld, rng: &mut Rng| {
+            scenarios::strategies::default_for(&env, p).plan(&observe(w.model(), &w.state, w.objects(), &source, ObservationNoise::default(), rng), &env, p)
+        };
+        match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => {
                 ok += (out.record.q == p) as u32;
                 println!(

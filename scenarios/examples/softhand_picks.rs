@@ -17,6 +17,7 @@ fn main() {
     let hand = scenarios::hands::HandParams::builtin("softhand2").unwrap();
     let env = envelope(&hand);
     let (mut held_one, mut feasible, mut feasible_held_one, mut all) = (0, 0, 0, 0);
+    let (mut pushed, mut pushed_held_one) = (0, 0);
     for (sweep, trial) in sweeps.iter().flat_map(|&s| (0..trials).map(move |t| (s, t))) {
         let object = "cube_m_s".to_string();
         let spec = TrialSpec {
@@ -56,7 +57,11 @@ fn main() {
         let mis = mis.min(std::f32::consts::FRAC_PI_2 - mis).to_degrees();
         s = format!(" mis {mis:.0}") + &s;
         let rim = model.layout.source.wall_height;
-        let q = match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported, &mut rng) {
+        let source = model.layout.source;
+        let mut relook = |w: &TrialWorld, rng: &mut Rng| {
+            scenarios::strategies::ClusterDrag.plan(&observe(w.model(), &w.state, w.objects(), &source, ObservationNoise::default(), rng), &env, 1)
+        };
+        let q = match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => out.record.q as i32,
             Err(_) => -1,
         };
@@ -64,7 +69,9 @@ fn main() {
         held_one += (q == 1) as u32;
         feasible += plan.feasible as u32;
         feasible_held_one += (plan.feasible && q == 1) as u32;
-        println!("T {trial} q {q} f {} pos {:.3},{:.3} yaw {:.3} {s}", plan.feasible, plan.position.x, plan.position.y, plan.yaw);
+        let pushes = plan.pushes.len();
+        (pushed, pushed_held_one) = (pushed + (pushes > 0) as u32, pushed_held_one + (pushes > 0 && q == 1) as u32);
+        println!("T {trial} q {q} f {} push {pushes} pos {:.3},{:.3} yaw {:.3} {s}", plan.feasible, plan.position.x, plan.position.y, plan.yaw);
     }
-    println!("held one in {held_one} of {all}; judged feasible {feasible} (held one {feasible_held_one})");
+    println!("held one in {held_one} of {all}; judged feasible {feasible} (held one {feasible_held_one}); pushed first {pushed} (held one {pushed_held_one})");
 }

@@ -97,6 +97,16 @@ fn main() {
                 }
                 println!("{s}");
             }
+            if std::env::var("LINKS").is_ok() {
+                // every body's box in the TCP frame once closed (LINKS=1): the fist a push uses
+                let palm = world.hand.hand().palm;
+                for (name, body) in world.hand.hand().links.iter().map(|l| (l.name.as_str(), l.body)).chain([("palm", palm)]) {
+                    let i = body as usize;
+                    let c = world.state.body_position(world.model(), body) - home;
+                    let h = world.model().body_shape[i].world_half_extents(world.state.body_rotation[i]);
+                    println!("  closed {name} ({:.3},{:.3},{:.3})..({:.3},{:.3},{:.3})", c.x - h.x, c.y - h.y, c.z - h.z, c.x + h.x, c.y + h.y, c.z + h.z);
+                }
+            }
             return;
         }
         // object in TCP frame at (OX, OY); TCP height Z above the floor

@@ -148,6 +148,8 @@ pub struct RoundRecord {
     pub grip_force: f64,
     /// the strategy's answer to "is p feasible here?" before acting
     pub feasible: bool,
+    /// pushes before the grasp (timed in t_approach)
+    pub pushes: u32,
     /// the round was returning excess objects from the target bin (APT)
     pub returning: bool,
 }

@@ -24,6 +24,7 @@ fn round(p: u32, q: u32, t_opo: f64, t_transfer: f64) -> RoundRecord {
         aperture: 0.0,
         grip_force: 0.0,
         feasible: true,
+        pushes: 0,
         returning: false,
     }
 }

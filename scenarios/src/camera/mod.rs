@@ -24,7 +24,8 @@
 //!
 //! Default (`DepthCamera::over`): 0.6 m above the bin's floor centre, 160 x 120 pixels, 45
 //! degrees horizontal field of view (0.50 x 0.37 m of floor, 3.1 mm per pixel, the whole
-//! default bin with a margin), 1 mm depth noise (a structured-light camera at 0.6 m).
+//! default bin with a margin), 1 mm depth noise (a structured-light camera at 0.6 m). Over a
+//! bin too large for that view it stands higher, so the bin's walls fill at most 80 % of it.
 
 pub mod pose;
 pub mod raycast;
@@ -71,11 +72,16 @@ pub struct DepthCamera {
 impl DepthCamera {
     /// The default camera over a bin (see the top of this file).
     pub fn over(bin: &BinDef) -> DepthCamera {
+        let (width, height, fov_x) = (160, 120, 45f32.to_radians());
+        let tan_x = (0.5 * fov_x).tan();
+        let tan_y = tan_x * height as f32 / width as f32;
+        let outer = 0.5 * bin.inner + glam::Vec2::splat(bin.wall_thickness);
+        let fits = (outer.x / tan_x).max(outer.y / tan_y) / 0.8;
         DepthCamera {
-            position: Vec3::new(bin.centre.x, bin.centre.y, 0.6),
-            width: 160,
-            height: 120,
-            fov_x: 45f32.to_radians(),
+            position: Vec3::new(bin.centre.x, bin.centre.y, 0.6f32.max(fits + bin.wall_height)),
+            width,
+            height,
+            fov_x,
             noise_std: 0.001,
             max_depth: 3.0,
         }

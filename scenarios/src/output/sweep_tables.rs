@@ -105,6 +105,8 @@ table! {
         grip_force: f64 ["N"],
         /// the strategy's answer to "is p feasible here?" before acting
         feasible: bool [""],
+        /// pushes before the grasp (timed in t_approach)
+        pushes: u32 [""],
         /// the round returned excess objects from the target bin (APT)
         returning: bool [""],
     }

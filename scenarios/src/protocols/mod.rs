@@ -13,7 +13,7 @@ mod runner;
 mod world;
 
 pub use count::{held, Counting};
-pub use round::{opo_round, transfer, HOLD};
+pub use round::{keep_plan, opo_round, transfer, Relook, HOLD};
 pub use runner::ProtocolRunner;
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
@@ -180,6 +180,7 @@ impl TrialContext {
         let object = self.catalogue.get(&spec.cell.object).map_err(|e| SetupError(e.to_string()))?;
         let params = object.params().apply_overrides(&spec.overrides).map_err(SetupError)?;
         let mut scene = SceneSpec::new(object, spec.cell.scenario, spec.scene_seed).with_params(params);
+        scene.layout = scene.layout.apply_overrides(&spec.overrides);
         let count = match settings.n_objects {
             0 => crate::scenes::trial_count(object, spec.cell.scenario, spec.cell.protocol, spec.cell.target, &scene.layout),
             n => n,
@@ -326,7 +327,8 @@ fn run_opo(
         return Ok(TrialStatus::Infeasible);
     };
     let rim = world.shared.layout.source.wall_height;
-    let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting, rng)?;
+    let mut relook = |world: &TrialWorld, rng: &mut Rng| plan_round(world, strategy.as_ref(), env, p, false, settings, rng);
+    let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting, rng, &mut relook)?;
     record.q = outcome.record.q;
     record.success = outcome.record.q == p;
     record.round_records.push(outcome.record);
@@ -381,7 +383,12 @@ fn run_transfers(
             return Ok(TrialStatus::Infeasible);
         };
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
-        let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng)?;
+        let mut relook = |world: &TrialWorld, rng: &mut Rng| {
+            let mut observation = observe_bin(world, returning, settings, rng);
+            observation.missed = missed.clone();
+            settings.strategy_for(env, p).plan(&observation, env, p)
+        };
+        let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
         // round's transfer)
         let to_centre = if outcome.held.is_empty() { from.centre } else { to.centre };
@@ -405,8 +412,9 @@ fn run_transfers(
 }
 
 /// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the
-/// strategy judges feasible, else a single pick (its best plan, feasible or not). One
-/// observation serves every candidate p, as one camera shot would.
+/// strategy judges feasible, or feasible after the pushes it plans, else a single pick (its
+/// best plan, feasible or not). One observation serves every candidate p, as one camera shot
+/// would.
 fn choose_round(
     world: &TrialWorld,
     env: &strategies::HandEnvelope,
@@ -422,7 +430,7 @@ fn choose_round(
     for p in (1..=most.max(1)).rev() {
         let plan = settings.strategy_for(env, p).plan(&observation, env, p);
         match plan {
-            Some(plan) if plan.feasible => return Some((p, plan)),
+            Some(plan) if plan.feasible || !plan.pushes.is_empty() => return Some((p, plan)),
             Some(plan) if p == 1 => fallback = Some((1, plan)),
             _ => {}
         }

@@ -10,7 +10,7 @@ use super::count::{held, Counting};
 use super::world::{Interrupt, Phase, TrialWorld};
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
-use crate::strategies::{GraspPlan, HandEnvelope, OpensBy, DRAG_AFTER};
+use crate::strategies::{GraspPlan, HandEnvelope, OpensBy, Push, Pushes, DRAG_AFTER};
 use crate::trial::RoundRecord;
 
 /// the hold before counting [s]
@@ -23,6 +23,9 @@ const LIFT_ABOVE_RIM: f32 = 0.12;
 const CLOSE_TIMEOUT: f64 = 4.0;
 /// longest wait for the fingers to open [s]
 const OPEN_TIMEOUT: f64 = 3.0;
+/// how fast a push moves: slow enough that the pushed object slides without tumbling [m/s]
+/// [assumption]
+const PUSH_SPEED: f32 = 0.05;
 
 /// What a round did.
 pub struct RoundOutcome {
@@ -38,7 +41,19 @@ fn opening_for(env: &HandEnvelope, plan: &GraspPlan) -> Opening {
     }
 }
 
-/// Runs one OPO round for `plan`, aiming at `p`, from the hand's current pose.
+/// Looks at the bin again and plans the grasp; a round calls it after its plan's pushes.
+pub type Relook<'r> = dyn FnMut(&TrialWorld, &mut Rng) -> Option<GraspPlan> + 'r;
+
+/// A `Relook` that keeps the grasp planned before the pushes.
+pub fn keep_plan(_: &TrialWorld, _: &mut Rng) -> Option<GraspPlan> {
+    None
+}
+
+/// Runs one OPO round for `plan`, aiming at `p`, from the hand's current pose. A plan that
+/// pushes objects first pushes them during the approach (timed in `t_a`), then grasps as
+/// `relook` plans from the scene the pushes left (its own pushes dropped), or as planned
+/// when `relook` gives nothing.
+#[allow(clippy::too_many_arguments)]
 pub fn opo_round(
     world: &mut TrialWorld,
     env: &HandEnvelope,
@@ -48,15 +63,23 @@ pub fn opo_round(
     rim: f32,
     counting: Counting,
     rng: &mut Rng,
+    relook: &mut Relook,
 ) -> Result<RoundOutcome, Interrupt> {
     let t0 = world.time();
+    let planned = plan;
+    world.phase = Phase::Approach;
+    let plan = &if plan.pushes.is_empty() {
+        *plan
+    } else {
+        push_moves(world, env, plan.pushes.as_slice())?;
+        GraspPlan { pushes: Pushes::NONE, ..relook(world, rng).unwrap_or(*plan) }
+    };
     let target = plan.position;
     // the TCP's yaw that lays the hand's closing axis along the plan's
     let yaw = plan.yaw - env.closing_yaw;
     let above = target + Vec3::new(0.0, 0.0, APPROACH_CLEARANCE + 0.02);
 
     // approach: over the grasp, open, descend
-    world.phase = Phase::Approach;
     if env.spreads {
         world.hand.set_spread(plan.spread).map_err(|e| Interrupt::Diverged(e.0))?;
     }
@@ -120,10 +143,28 @@ pub fn opo_round(
             OpensBy::Aperture => plan.opening,
         } as f64,
         grip_force: plan.force as f64,
-        feasible: plan.feasible,
+        feasible: planned.feasible,
+        pushes: planned.pushes.len() as u32,
         returning: false,
     };
     Ok(RoundOutcome { record, held: in_hand })
+}
+
+/// Pushes with the closed hand, from its current pose; ends clear above the last push.
+fn push_moves(world: &mut TrialWorld, env: &HandEnvelope, pushes: &[Push]) -> Result<(), Interrupt> {
+    world.hand.close(None).map_err(|e| Interrupt::Diverged(e.0))?;
+    let above = |p: Vec3| p + Vec3::new(0.0, 0.0, APPROACH_CLEARANCE + 0.02);
+    for (i, push) in pushes.iter().enumerate() {
+        let yaw = push.yaw - env.closing_yaw;
+        world.move_tcp(above(push.from), yaw)?;
+        if i == 0 {
+            world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
+        }
+        world.move_tcp(push.from, yaw)?;
+        world.move_tcp_with(push.to, yaw, Some(PUSH_SPEED))?;
+        world.move_tcp(above(push.to), yaw)?;
+    }
+    Ok(())
 }
 
 /// Moves what the hand holds over `to` (a bin centre at rim height `rim`), releases it, waits

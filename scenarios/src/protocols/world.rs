@@ -178,8 +178,17 @@ impl<'a> TrialWorld<'a> {
     /// Moves the TCP to a pose at the arm's limits, starting now; steps until it arrives and
     /// returns the move's (start, end) times.
     pub fn move_tcp(&mut self, position: Vec3, yaw: f32) -> Result<(f64, f64), Interrupt> {
+        self.move_tcp_with(position, yaw, None)
+    }
+
+    /// `move_tcp` no faster than `speed` [m/s] (`None`: the arm's limit).
+    pub fn move_tcp_with(&mut self, position: Vec3, yaw: f32, speed: Option<f32>) -> Result<(f64, f64), Interrupt> {
         let now = self.state.time as f32;
-        let (start, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), None, now).map_err(|e| Interrupt::Diverged(e.0))?;
+        let limits = speed.map(|speed| {
+            let arm = self.shared.hand.params.arm_limits();
+            engine::motion::MotionLimits { speed: speed.min(arm.speed), ..arm }
+        });
+        let (start, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), limits, now).map_err(|e| Interrupt::Diverged(e.0))?;
         self.run_until(end as f64)?;
         Ok((start as f64, end as f64))
     }

@@ -7,13 +7,14 @@
 //! - source bin: inner floor 0.30 m (x) by 0.20 m (y) centred at the origin, walls 0.10 m
 //!   tall and 0.01 m thick standing just outside the inner floor (the two walls across x run
 //!   the full outer depth and close the corners), as in the standard pile scenes;
-//! - target bin: the same bin centred at (0, 0.45) m, its inner floor 0.23 m beyond the
-//!   source bin's wall in +y: far enough that a hand over one bin does not touch the other,
-//!   near enough for a short transfer;
+//! - target bin: the same bin centred at (0, 0.45) m, its inner floor 0.25 m beyond the
+//!   source bin's in +y (0.23 m beyond its wall): far enough that a hand over one bin does
+//!   not touch the other, near enough for a short transfer;
 //! - the camera looks down on the source bin (`camera::DepthCamera::over`).
 //!
 //! Bins are axis-aligned boxes of four walls; a `BinDef` is a plain value, so a user moves or
-//! resizes a bin by changing its fields.
+//! resizes a bin by changing its fields. A sweep resizes both bins with the `bin_width`,
+//! `bin_depth` and `bin_wall_height` settings (`Layout::with_bins`).
 
 use engine::{BodyDef, BodyId, BodyKind, MaterialId, ModelBuilder, Quat, ShapeDef, Vec3};
 use glam::Vec2;
@@ -145,6 +146,46 @@ impl Default for Layout {
 }
 
 impl Layout {
+    /// The sweep settings that resize both bins (`scene.bin_width`, `scene.bin_depth`,
+    /// `scene.bin_wall_height`).
+    pub const OVERRIDES: [&'static str; 3] = ["scene.bin_width", "scene.bin_depth", "scene.bin_wall_height"];
+    /// How far the target bin's inner floor starts beyond the source bin's in +y [m]: the
+    /// default layout's gap (0.45 m between centres of 0.20 m deep bins).
+    pub const FLOOR_GAP: f32 = 0.25;
+
+    /// Both bins resized, the source's floor still centred at the origin and the target's
+    /// `FLOOR_GAP` beyond it.
+    pub fn with_bins(mut self, inner: Vec2, wall_height: f32) -> Layout {
+        for bin in [&mut self.source, &mut self.target] {
+            bin.inner = inner;
+            bin.wall_height = wall_height;
+        }
+        self.target.centre = Vec2::new(self.source.centre.x, self.source.centre.y + inner.y + Layout::FLOOR_GAP);
+        self
+    }
+
+    /// Applies a trial's `scene.bin_*` overrides (`sweep::Setting`); others are left to their
+    /// layers.
+    pub fn apply_overrides(self, overrides: &[(String, f64)]) -> Layout {
+        let (mut inner, mut wall) = (self.source.inner, self.source.wall_height);
+        let mut changed = false;
+        for (key, value) in overrides {
+            let v = *value as f32;
+            match key.as_str() {
+                "scene.bin_width" => inner.x = v,
+                "scene.bin_depth" => inner.y = v,
+                "scene.bin_wall_height" => wall = v,
+                _ => continue,
+            }
+            changed = true;
+        }
+        if changed {
+            self.with_bins(inner, wall)
+        } else {
+            self
+        }
+    }
+
     pub fn check(&self) -> Result<(), String> {
         self.source.check("source")?;
         self.target.check("target")?;
@@ -155,5 +196,25 @@ impl Layout {
             return Err(format!("bin_friction: must be zero or positive, got {}", self.bin_friction));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bin_overrides_resize_both_bins_and_keep_the_gap_between_floors() {
+        let default = Layout::default();
+        assert_eq!(default.apply_overrides(&[("object.friction".into(), 0.3)]), default);
+        // the default target bin already stands FLOOR_GAP beyond the source bin's floor
+        assert_eq!(default.with_bins(default.source.inner, default.source.wall_height), default);
+        let wide = default.apply_overrides(&[("scene.bin_width".into(), 0.6), ("scene.bin_depth".into(), 0.4), ("scene.bin_wall_height".into(), 0.15)]);
+        for bin in [wide.source, wide.target] {
+            assert_eq!((bin.inner, bin.wall_height), (Vec2::new(0.6, 0.4), 0.15));
+        }
+        assert_eq!(wide.source.centre, Vec2::ZERO);
+        assert!((wide.target.inner_min().y - wide.source.inner_max().y - Layout::FLOOR_GAP).abs() < 1e-6);
+        assert!(wide.check().is_ok());
     }
 }

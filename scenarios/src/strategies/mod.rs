@@ -217,6 +217,63 @@ pub struct GraspPlan {
     /// softhand2: the closing synergy in [0, 1) the hand holds while it approaches, so its
     /// open footprint is smaller
     pub preclose: f32,
+    /// moves that push objects before the grasp (SPEC 6: push the cluster together); after
+    /// them the round looks again and plans the grasp from what it sees
+    pub pushes: Pushes,
+}
+
+/// One push: with the hand closed, the TCP comes down at `from`, moves to `to` at the same
+/// height with the hand turned by `yaw` (the plan's convention: the closing axis about
+/// world z), and rises again.
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Push {
+    /// where the TCP comes down [m]
+    pub from: Vec3,
+    /// where the stroke ends [m]
+    pub to: Vec3,
+    /// [rad]
+    pub yaw: f32,
+}
+
+/// Up to `Pushes::MOST` pushes, in order (SPEC 6: "push them together in three moves").
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
+pub struct Pushes {
+    moves: [Push; Pushes::MOST],
+    len: usize,
+}
+
+impl Pushes {
+    pub const MOST: usize = 3;
+    pub const NONE: Pushes = Pushes { moves: [Push { from: Vec3::ZERO, to: Vec3::ZERO, yaw: 0.0 }; Pushes::MOST], len: 0 };
+
+    /// The pushes of `moves`; `None` when there are more than `MOST`.
+    pub fn of(moves: &[Push]) -> Option<Pushes> {
+        let mut pushes = Pushes::NONE;
+        for &m in moves {
+            pushes.add(m)?;
+        }
+        Some(pushes)
+    }
+
+    /// Appends a push; `None` when there are `MOST` already.
+    pub fn add(&mut self, push: Push) -> Option<()> {
+        let slot = self.moves.get_mut(self.len)?;
+        *slot = push;
+        self.len += 1;
+        Some(())
+    }
+
+    pub fn as_slice(&self) -> &[Push] {
+        &self.moves[..self.len]
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
 }
 
 /// The interface every planner implements.

@@ -22,7 +22,7 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Strategy};
+use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Pushes, Strategy};
 use crate::trial::Scenario;
 
 /// clearance each side of the set when opening [m]
@@ -220,6 +220,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         stepping: false,
         drag: 0.0,
         preclose: 0.0,
+        pushes: Pushes::NONE,
     };
     Candidate { plan, span, walls_ok, landing }
 }

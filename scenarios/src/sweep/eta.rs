@@ -41,7 +41,7 @@ pub fn work_units(cell: &CellKey, settings: &[(String, f64)]) -> u64 {
         Protocol::Opo => 1,
         Protocol::Apt => cell.target.max(1) as u64,
         Protocol::Pta => number_setting(settings, Setting::NObjects)
-            .map_or_else(|| default_n_objects(&cell.object, cell.scenario, cell.protocol, cell.target), |n| n as u32)
+            .map_or_else(|| default_n_objects(&cell.object, cell.scenario, cell.protocol, cell.target, settings), |n| n as u32)
             .max(1) as u64,
     }
 }

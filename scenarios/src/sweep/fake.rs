@@ -75,8 +75,8 @@ impl TrialRunner for FakeRunner {
 pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>) -> TrialRecord {
     let mut rng = Rng::new(spec.seed);
     let key = &spec.cell;
-    let n_objects =
-        number_setting(&spec.overrides, Setting::NObjects).map_or_else(|| default_n_objects(&key.object, key.scenario, key.protocol, key.target), |n| n as u32);
+    let n_objects = number_setting(&spec.overrides, Setting::NObjects)
+        .map_or_else(|| default_n_objects(&key.object, key.scenario, key.protocol, key.target, &spec.overrides), |n| n as u32);
     rounds.clear();
 
     // one OPO round aiming at p: usually p, sometimes one off
@@ -107,6 +107,7 @@ pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>)
             aperture: rng.range_f64(0.02, 0.085),
             grip_force: rng.range_f64(10.0, 40.0),
             feasible: rng.f64() < 0.9,
+            pushes: 0,
             returning,
         }
     };

@@ -426,6 +426,7 @@ impl Parts {
                 aperture: round.aperture,
                 grip_force: round.grip_force,
                 feasible: round.feasible,
+                pushes: round.pushes,
                 returning: round.returning,
             })?;
         }

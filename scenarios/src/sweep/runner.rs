@@ -49,9 +49,9 @@ pub struct SkippedCell {
 /// Objects in a cell's scene when the sweep does not set `n_objects`: what the trial runner
 /// builds (`scenes::trial_count`: 30 in a pile, 12 on a surface, fewer for large objects, an
 /// APT pile at least the target plus 5); for a name outside the catalogue, 30 or 12.
-pub fn default_n_objects(object: &str, scenario: Scenario, protocol: Protocol, target: u32) -> u32 {
+pub fn default_n_objects(object: &str, scenario: Scenario, protocol: Protocol, target: u32, overrides: &[(String, f64)]) -> u32 {
     match Catalogue::builtin().get(object) {
-        Ok(def) => trial_count(def, scenario, protocol, target, &Layout::default()),
+        Ok(def) => trial_count(def, scenario, protocol, target, &Layout::default().apply_overrides(overrides)),
         Err(_) => match scenario {
             Scenario::Pile => 30,
             Scenario::Surface => 12,
@@ -106,7 +106,7 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
             continue;
         }
         let k = &cell.key;
-        let n = default_n_objects(&k.object, k.scenario, k.protocol, k.target);
+        let n = default_n_objects(&k.object, k.scenario, k.protocol, k.target, &cell.settings);
         if k.target > n {
             let reason = format!(
                 "{} target {} is more than the {n} objects a {} scene of {} holds by default; set n_objects to change it",

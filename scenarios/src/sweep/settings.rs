@@ -31,10 +31,16 @@ pub enum Setting {
     /// the grasp strategy: "planned" (the baselines of SPEC section 6) or "barrett_paper" (the
     /// lab's stochastic Barrett routine, barrett_bh8 only)
     Strategy,
+    /// inner floor width (x) of both bins [m]
+    BinWidth,
+    /// inner floor depth (y) of both bins [m]
+    BinDepth,
+    /// wall height of both bins: the rim [m]
+    BinWallHeight,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 10] = [
+    pub const ALL: [Setting; 13] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -45,6 +51,9 @@ impl Setting {
         Setting::NoisePosition,
         Setting::NoiseYaw,
         Setting::Strategy,
+        Setting::BinWidth,
+        Setting::BinDepth,
+        Setting::BinWallHeight,
     ];
 
     pub fn name(self) -> &'static str {
@@ -59,6 +68,9 @@ impl Setting {
             Setting::NoisePosition => "noise_position",
             Setting::NoiseYaw => "noise_yaw",
             Setting::Strategy => "strategy",
+            Setting::BinWidth => "bin_width",
+            Setting::BinDepth => "bin_depth",
+            Setting::BinWallHeight => "bin_wall_height",
         }
     }
 
@@ -79,6 +91,9 @@ impl Setting {
             Setting::NoisePosition => "strategy.noise_position",
             Setting::NoiseYaw => "strategy.noise_yaw",
             Setting::Strategy => "strategy.name",
+            Setting::BinWidth => "scene.bin_width",
+            Setting::BinDepth => "scene.bin_depth",
+            Setting::BinWallHeight => "scene.bin_wall_height",
         }
     }
 
@@ -111,6 +126,9 @@ impl Setting {
             Setting::NoisePosition => "pose observation position noise, standard deviation [m], >= 0",
             Setting::NoiseYaw => "pose observation yaw noise, standard deviation [rad], >= 0",
             Setting::Strategy => "grasp strategy: \"planned\" (default) or \"barrett_paper\" (the lab's Barrett routine; other hands skip)",
+            Setting::BinWidth => "inner floor width (x) of both bins [m], 0.1 to 2 (default 0.30)",
+            Setting::BinDepth => "inner floor depth (y) of both bins [m], 0.1 to 2 (default 0.20); the target bin stays 0.25 m beyond the source",
+            Setting::BinWallHeight => "wall height of both bins, the rim [m], 0.02 to 0.5 (default 0.10)",
         }
     }
 
@@ -132,6 +150,14 @@ impl Setting {
                 Some(x) => Err(format!("restitution = {x} must be between 0 and 1")),
                 None => Err(format!("restitution must be a number, not {}", value.type_str())),
             },
+            Setting::BinWidth | Setting::BinDepth | Setting::BinWallHeight => {
+                let range = if self == Setting::BinWallHeight { 0.02..=0.5 } else { 0.1..=2.0 };
+                match number() {
+                    Some(x) if range.contains(&x) => Ok(x),
+                    Some(x) => Err(format!("{} = {x} must be between {} and {} [m]", self.name(), range.start(), range.end())),
+                    None => Err(format!("{} must be a number, not {}", self.name(), value.type_str())),
+                }
+            }
             Setting::NoisePosition | Setting::NoiseYaw => match number() {
                 Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
                 Some(x) => Err(format!("{} = {x} must be a number of at least 0", self.name())),
@@ -218,5 +244,8 @@ mod tests {
         assert!(Setting::Friction.parse(&toml::Value::Float(-1.0)).unwrap_err().contains("friction = -1"));
         assert!(Setting::NObjects.parse(&toml::Value::Float(2.5)).unwrap_err().contains("integer"));
         assert!(Setting::Observation.parse(&toml::Value::String("rgb".into())).unwrap_err().contains("\"depth\" or \"poses\""));
+        assert!(Setting::BinWidth.parse(&toml::Value::Float(0.05)).unwrap_err().contains("bin_width = 0.05 must be between 0.1 and 2"));
+        assert!(Setting::BinWallHeight.parse(&toml::Value::Float(0.6)).unwrap_err().contains("bin_wall_height = 0.6"));
+        assert_eq!(Setting::BinDepth.parse(&toml::Value::Float(0.4)), Ok(0.4));
     }
 }

@@ -100,6 +100,7 @@ impl TrialRunner for SeedRunner {
                 aperture: rng.f64(),
                 grip_force: 20.0,
                 feasible: rng.f64() < 0.8,
+                pushes: 0,
                 returning: false,
             });
         }

@@ -19,10 +19,13 @@
 //! (each object with its `k - 1` nearest: the greedy form of constrained k-means), and for
 //! each cluster tries the hand's yaw in 15 degree steps and the TCP slid along the fingers;
 //! a plan is feasible when the sweep covers exactly the cluster and touches no other object
-//! (SPEC) and the footprint is clear of the walls. When no plan is feasible it returns the
-//! best infeasible one (walls clear, then the right count, then the fewest objects touched),
-//! so that a protocol round can still try; a user's planner that pushes objects apart or
-//! together first plugs in here.
+//! (SPEC) and the footprint is clear of the walls. When no plan is feasible and `k` > 1, it
+//! pushes the tightest cluster it can together, up to three pushes with the closed hand
+//! (`pushes`), when the scene they leave has a feasible grasp; the round looks again after
+//! them. Otherwise it returns the best infeasible plan (walls clear, then the right count,
+//! then the fewest objects touched), so that a protocol round can still try. In the default
+//! 0.30 x 0.20 m bin the closed hand, 0.09 x 0.12 m, seldom finds room to push (walls behind
+//! the pushed object, or neighbours in its path); on larger floors it does.
 //!
 //! Figures from the hand's forward kinematics with the shipped `data/hands/softhand2.toml`
 //! (`examples/softhand_probe.rs MODE=fk` prints them, `S1=0.35` at the pre-close): open, the
@@ -34,8 +37,10 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Strategy};
+use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Pushes, Strategy};
 use crate::trial::Scenario;
+
+mod pushes;
 
 /// What the closing hand takes, TCP frame: object centres in either rectangle (min corner,
 /// max corner) [m]: under the fingers, out to where they come down (with the drag), and the
@@ -88,28 +93,43 @@ impl Strategy for ClusterDrag {
     }
 
     fn plan(&self, obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
-        let k = k.max(1) as usize;
-        if obs.objects.len() < k {
-            return None;
+        let best = grasp(obs, hand, k)?;
+        if best.feasible || k < 2 {
+            return Some(best);
         }
-        let mut best: Option<(Rank, GraspPlan)> = None;
-        for set in clusters(&obs.objects, k) {
-            let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
-            let spread = set.iter().map(|&i| (obs.objects[i].position - centre).truncate().length()).fold(0.0, f32::max);
-            for step in 0..YAWS {
-                // the direction the fingers point, world frame
-                let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
-                for slide in SLIDES {
-                    let (plan, touched, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
-                    let rank = rank(obs, &plan, touched, walls, spread, k as u32);
-                    if best.as_ref().is_none_or(|(b, _)| rank > *b) {
-                        best = Some((rank, plan));
-                    }
+        Some(pushes::gather(obs, hand, k).unwrap_or(best))
+    }
+}
+
+/// The best grasp of `k` as the objects lie (no pushes).
+fn grasp(obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
+    let k = k.max(1) as usize;
+    if obs.objects.len() < k {
+        return None;
+    }
+    let mut best: Option<(Rank, GraspPlan)> = None;
+    for set in clusters(&obs.objects, k) {
+        let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
+        let spread = spread_of(obs, &set);
+        for step in 0..YAWS {
+            // the direction the fingers point, world frame
+            let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
+            for slide in SLIDES {
+                let (plan, touched, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
+                let rank = rank(obs, &plan, touched, walls, spread, k as u32);
+                if best.as_ref().is_none_or(|(b, _)| rank > *b) {
+                    best = Some((rank, plan));
                 }
             }
         }
-        best.map(|(_, plan)| plan)
     }
+    best.map(|(_, plan)| plan)
+}
+
+/// How far the farthest of `set` lies from their centre in the plane [m].
+fn spread_of(obs: &Observation, set: &[usize]) -> f32 {
+    let centre = set.iter().map(|&i| obs.objects[i].position.truncate()).sum::<Vec2>() / set.len() as f32;
+    set.iter().map(|&i| obs.objects[i].position.truncate().distance(centre)).fold(0.0, f32::max)
 }
 
 /// Best highest: not where a round missed, feasible, walls clear, predicted count nearest k,
@@ -202,6 +222,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
         stepping: false,
         drag: DRAG,
         preclose: PRECLOSE,
+        pushes: Pushes::NONE,
     };
     (plan, touched, walls)
 }
@@ -211,7 +232,7 @@ mod tests {
     use super::*;
     use engine::Quat;
 
-    fn cube(x: f32, y: f32) -> ObservedObject {
+    pub(super) fn cube(x: f32, y: f32) -> ObservedObject {
         ObservedObject {
             position: Vec3::new(x, y, 0.0175),
             rotation: Quat::IDENTITY,
@@ -225,7 +246,7 @@ mod tests {
         Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: "poses", missed: vec![] }
     }
 
-    fn softhand() -> HandEnvelope {
+    pub(super) fn softhand() -> HandEnvelope {
         super::super::envelope(&crate::hands::HandParams::builtin("softhand2").unwrap())
     }
 
