@@ -13,8 +13,9 @@
 //! fingertips then stop short of the layer below), never lower than the fingertips allow
 //! above the floor.
 //!
-//! A single pick also turns the closing axis up to 15 degrees off the object's faces and
-//! shifts the grasp centre along and across it, and keeps the candidate whose open fingers
+//! A single pick also turns the closing axis up to 15 degrees off the object's faces,
+//! shifts the grasp centre along and across it and opens with 12, 7 or 4 mm to spare each
+//! side, and keeps the candidate whose open fingers
 //! stay clear of the walls and land on no other object (else the one landing least deep on
 //! one), then the tightest span: one object leaves room to move the fingers off its
 //! neighbours, and fingers closing on a box's corners ride up over it.
@@ -180,7 +181,7 @@ struct Candidate {
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
 /// (along the closing axis, across it) [m].
-fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2) -> Candidate {
+fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> Candidate {
     let n = set.len() as f32;
     let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / n;
     let axis = Vec2::new(yaw.cos(), yaw.sin());
@@ -189,7 +190,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     let across = Vec2::new(-axis.y, axis.x);
     let middle = centre2 + axis * 0.5 * (lo + hi);
     let mut centre2 = middle + axis * shift.x + across * shift.y;
-    let opening = (span + 2.0 * CLEARANCE).min(hand.max_opening);
+    let opening = (span + 2.0 * clearance).min(hand.max_opening);
     // fingers that would strike a wall: move the grasp away from it, by at most the slack
     // the opening leaves around the set (then the set still fits between the fingers)
     let overshoot = wall_overshoot(obs, hand, centre2, yaw, opening);
@@ -239,6 +240,12 @@ fn rank(obs: &Observation, c: &Candidate) -> Rank {
 const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
 /// shifts of a single pick's grasp centre across the closing axis [m]
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
+/// clearances each side of the object a single pick tries [m]: narrower openings land the
+/// fingers nearer the object, off its neighbours (Barrett on 12-cube surfaces,
+/// `SET=scene.n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`: 62 of 100 with
+/// 12 mm only, 75 with 7 and 4 mm too; on 6 cubes 95 and 96). Among equally ranked
+/// candidates the wider wins: 4 mm is twice the pose estimate's noise.
+const SINGLE_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
 /// shifts along the closing axis, as shares of the slack the opening leaves
 const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
 
@@ -254,13 +261,15 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         for turn in SINGLE_TURNS {
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
-            let slack = CLEARANCE.min(0.5 * (hand.max_opening - (hi - lo))).max(0.0);
-            for along in SINGLE_SHIFTS_ALONG {
-                for across in SINGLE_SHIFTS_ACROSS {
-                    let shift = Vec2::new(along * slack, across);
-                    let c = grasp_of(obs, hand, set, p, yaw, shift);
-                    let cost = c.span + shift.length();
-                    out.push((c, cost));
+            for clearance in SINGLE_CLEARANCES {
+                let slack = clearance.min(0.5 * (hand.max_opening - (hi - lo))).max(0.0);
+                for along in SINGLE_SHIFTS_ALONG {
+                    for across in SINGLE_SHIFTS_ACROSS {
+                        let shift = Vec2::new(along * slack, across);
+                        let c = grasp_of(obs, hand, set, p, yaw, shift, clearance);
+                        let cost = c.span + shift.length() + (CLEARANCE - clearance);
+                        out.push((c, cost));
+                    }
                 }
             }
         }
@@ -269,7 +278,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     [0.0, FRAC_PI_2]
         .iter()
         .map(|turn| {
-            let c = grasp_of(obs, hand, set, p, base + turn, Vec2::ZERO);
+            let c = grasp_of(obs, hand, set, p, base + turn, Vec2::ZERO, CLEARANCE);
             let cost = c.span;
             (c, cost)
         })
