@@ -98,7 +98,7 @@ fn single_object_picking_succeeds_on_a_surface() {
 }
 
 /// The Barrett hand's open fingers reach 52 mm past the opening on both sides, so a 12-cube
-/// surface leaves it nowhere clear to descend (26 of 40 picks there, none judged feasible);
+/// surface leaves it nowhere clear to descend (30 of 40 picks there, 1 judged feasible);
 /// six cubes leave room. The issue asks 95 % (38 of 40); 39 of these 40 when written.
 #[test]
 fn barrett_single_object_picking_succeeds_on_a_sparse_surface() {
@@ -132,10 +132,10 @@ fn the_lab_barrett_routine_runs_as_its_own_strategy() {
 }
 
 /// The SoftHand-2 picks by its cluster-and-drag grasp (`strategies::ClusterDrag`), coming
-/// down pre-closed so that it fits between the walls. It picked 37 of these 40 when written
-/// (and 168 of 180 on other seeds); the issue asks 95 % (38 of 40). The test holds it near
-/// there so that a regression shows, and checks the trial is recorded under the hand's own
-/// strategy.
+/// down pre-closed so that it fits between the walls. It picked 39 of these 40 when written
+/// (and 175 of 180 on other seeds); the issue asks 95 % (38 of 40). On a 12-cube surface it
+/// picks 27 of 40 (its hand covers a third of the floor). The test also checks the trial is
+/// recorded under the hand's own strategy.
 #[test]
 fn softhand_single_object_picking_by_cluster_and_drag() {
     let ctx = TrialContext::new();
@@ -143,7 +143,7 @@ fn softhand_single_object_picking_by_cluster_and_drag() {
     assert!(records.iter().all(|r| r.strategy == "cluster_drag"), "{:?}", records.iter().map(|r| &r.strategy).collect::<Vec<_>>());
     let ok = records.iter().filter(|r| r.success).count();
     println!("softhand2 single picks: {ok}/40");
-    assert!(ok >= 36, "softhand2 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
+    assert!(ok >= 38, "softhand2 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
 }
 
 /// APT and PTA trials record the strategy of their multi-object rounds: the SoftHand-2's own.

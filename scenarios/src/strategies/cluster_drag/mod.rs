@@ -23,7 +23,7 @@
 //! pushes the tightest cluster it can together, up to three pushes with the closed hand
 //! (`pushes`), when the scene they leave has a feasible grasp; the round looks again after
 //! them. Otherwise it returns the best infeasible plan (walls clear, then the right count,
-//! then the fewest objects touched), so that a protocol round can still try. In the default
+//! then the most room to the nearest other object), so that a protocol round can still try. In the default
 //! 0.30 x 0.20 m bin the closed hand, 0.09 x 0.12 m, seldom finds room to push (walls behind
 //! the pushed object, or neighbours in its path); on larger floors it does.
 //!
@@ -115,8 +115,9 @@ fn grasp(obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
             // the direction the fingers point, world frame
             let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
             for slide in SLIDES {
-                let (plan, touched, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
-                let rank = rank(obs, &plan, touched, walls, spread, k as u32);
+                let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
+                let room = room_around(obs, &set, plan.position.truncate(), yaw);
+                let rank = rank(obs, &plan, walls, room, spread, k as u32);
                 if best.as_ref().is_none_or(|(b, _)| rank > *b) {
                     best = Some((rank, plan));
                 }
@@ -133,14 +134,40 @@ fn spread_of(obs: &Observation, set: &[usize]) -> f32 {
 }
 
 /// Best highest: not where a round missed, feasible, walls clear, predicted count nearest k,
-/// fewest other objects the sweep touches, then the tightest cluster (ties keep the first: the
-/// smallest slide, the first yaw).
+/// the most room between the sweep and the nearest other object (to 0.1 mm), then the
+/// tightest cluster (ties keep the first: the smallest slide, the first yaw). Room as a
+/// distance rather than a count of objects within `TOUCH_MARGIN`: over the 180 single picks
+/// of `examples/softhand_picks.rs`, 175 held one (168 with the count first).
 type Rank = (bool, bool, bool, i32, i32, i32);
 
-fn rank(obs: &Observation, plan: &GraspPlan, touched: u32, walls: bool, spread: f32, k: u32) -> Rank {
+fn rank(obs: &Observation, plan: &GraspPlan, walls: bool, room: f32, spread: f32, k: u32) -> Rank {
     let missed = obs.missed_at(plan.position.truncate());
     let off = -(plan.predicted as i32 - k as i32).abs();
-    (!missed, plan.feasible, walls, off, -(touched as i32), -(spread * 1e4) as i32)
+    (!missed, plan.feasible, walls, off, (room * 1e4) as i32, -(spread * 1e4) as i32)
+}
+
+/// How far the nearest object outside `set` stands from the sweep at (tcp, yaw): its centre's
+/// distance from the nearer rectangle, negative inside [m]; 0.05 and more count alike.
+fn room_around(obs: &Observation, set: &[usize], tcp: Vec2, yaw: f32) -> f32 {
+    obs.objects
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !set.contains(i))
+        .map(|(_, o)| {
+            let p = to_tcp(tcp, yaw, o.position.truncate());
+            SWEEP
+                .iter()
+                .map(|&(lo, hi)| {
+                    let outside = (lo - p).max(p - hi);
+                    if outside.max_element() > 0.0 {
+                        outside.max(Vec2::ZERO).length()
+                    } else {
+                        outside.max_element()
+                    }
+                })
+                .fold(f32::INFINITY, f32::min)
+        })
+        .fold(0.05, f32::min)
 }
 
 /// The clusters of k: each object with its k - 1 nearest in the plane, each set once.
@@ -188,9 +215,9 @@ fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
         .fold(0.0, f32::max)
 }
 
-/// The plan with the cluster's centre `slide` out along the fingers from the pinch, how many
-/// objects the sweep touches, and whether the hand clears the walls.
-fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, u32, bool) {
+/// The plan with the cluster's centre `slide` out along the fingers from the pinch, and
+/// whether the hand clears the walls.
+fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, bool) {
     let along = Vec2::new(yaw.cos(), yaw.sin());
     let tcp = centre.truncate() - along * slide;
     // objects whose centre lies in the sweep grown by `margin`
@@ -224,7 +251,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
         preclose: PRECLOSE,
         pushes: Pushes::NONE,
     };
-    (plan, touched, walls)
+    (plan, walls)
 }
 
 #[cfg(test)]
