@@ -259,3 +259,24 @@ fn yaw_is_the_heading_about_world_z() {
     let up = Quat::from_rotation_z(-3.0) * Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2);
     assert!((yaw_of(up) + 3.0).abs() < 1e-5);
 }
+
+/// The default camera keeps 0.6 m over the default bin and rises over a larger one, so that
+/// the bin's outer corners stay in view, at the floor and at the rim.
+#[test]
+fn the_camera_over_a_bin_sees_all_of_it() {
+    let standard = BinDef::standard(glam::Vec2::ZERO);
+    assert_eq!(DepthCamera::over(&standard).position.z, 0.6);
+    for inner in [glam::Vec2::new(0.30, 0.20), glam::Vec2::new(0.6, 0.4), glam::Vec2::new(1.2, 0.3)] {
+        let bin = BinDef { inner, centre: glam::Vec2::new(0.1, 0.45), ..standard };
+        let camera = DepthCamera::over(&bin);
+        let outer = 0.5 * inner + glam::Vec2::splat(bin.wall_thickness);
+        for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+            let corner = bin.centre + outer * glam::Vec2::new(sx, sy);
+            for z in [0.0, bin.wall_height] {
+                let (u, v, _) = camera.project(corner.extend(z)).unwrap();
+                let (w, h) = (camera.width as f32, camera.height as f32);
+                assert!(u >= 0.0 && u <= w && v >= 0.0 && v <= h, "{inner:?}: corner {corner:?} at z {z} projects to ({u}, {v}) of {w} x {h}");
+            }
+        }
+    }
+}
