@@ -146,9 +146,6 @@ impl Default for Layout {
 }
 
 impl Layout {
-    /// The sweep settings that resize both bins (`scene.bin_width`, `scene.bin_depth`,
-    /// `scene.bin_wall_height`).
-    pub const OVERRIDES: [&'static str; 3] = ["scene.bin_width", "scene.bin_depth", "scene.bin_wall_height"];
     /// How far the target bin's inner floor starts beyond the source bin's in +y [m]: the
     /// default layout's gap (0.45 m between centres of 0.20 m deep bins).
     pub const FLOOR_GAP: f32 = 0.25;

@@ -23,9 +23,9 @@
 //! pushes the tightest cluster it can together, up to three pushes with the closed hand
 //! (`pushes`), when the scene they leave has a feasible grasp; the round looks again after
 //! them. Otherwise it returns the best infeasible plan (walls clear, then the right count,
-//! then the most room to the nearest other object), so that a protocol round can still try. In the default
-//! 0.30 x 0.20 m bin the closed hand, 0.09 x 0.12 m, seldom finds room to push (walls behind
-//! the pushed object, or neighbours in its path); on larger floors it does.
+//! then the most room to the nearest other object), so that a protocol round can still try.
+//! In the default 0.30 x 0.20 m bin the closed hand, 0.09 x 0.12 m, seldom finds room to push
+//! (walls behind the pushed object, or neighbours in its path); on larger floors it does.
 //!
 //! Figures from the hand's forward kinematics with the shipped `data/hands/softhand2.toml`
 //! (`examples/softhand_probe.rs MODE=fk` prints them, `S1=0.35` at the pre-close): open, the
@@ -202,10 +202,9 @@ fn to_tcp(tcp: Vec2, yaw: f32, p: Vec2) -> Vec2 {
     Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
 }
 
-/// How far the pre-closed hand's footprint reaches past the bin's inner floor [m], 0 when
-/// clear.
-fn wall_overshoot(obs: &Observation, tcp: Vec2, yaw: f32) -> f32 {
-    let (lo, hi) = FOOTPRINT;
+/// How far a rectangle of the TCP frame (min corner, max corner), the TCP at (tcp, fingers'
+/// yaw), reaches past the bin's inner floor [m], 0 when clear.
+fn wall_overshoot(obs: &Observation, (lo, hi): (Vec2, Vec2), tcp: Vec2, yaw: f32) -> f32 {
     [Vec2::new(lo.x, lo.y), Vec2::new(lo.x, hi.y), Vec2::new(hi.x, lo.y), Vec2::new(hi.x, hi.y)]
         .into_iter()
         .map(|c| {
@@ -234,7 +233,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
     let touched = in_sweep(TOUCH_MARGIN);
     // the drag needs no check of its own: while the hand moves, the fingers curl back by about
     // as much (fingertips 0.12 m out when open, 0.066 m by the drag's end)
-    let walls = wall_overshoot(obs, tcp, yaw) == 0.0;
+    let walls = wall_overshoot(obs, FOOTPRINT, tcp, yaw) == 0.0;
     let plan = GraspPlan {
         feasible: predicted == k && touched == k && walls,
         predicted,
@@ -290,7 +289,7 @@ mod tests {
         let obs = observation(vec![cube(0.0, 0.0)]);
         let plan = ClusterDrag.plan(&obs, &softhand(), 1).unwrap();
         assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
-        assert_eq!(wall_overshoot(&obs, plan.position.truncate(), plan.yaw), 0.0);
+        assert_eq!(wall_overshoot(&obs, FOOTPRINT, plan.position.truncate(), plan.yaw), 0.0);
         assert!((plan.position.z - LOWEST_TCP).abs() < 1e-6);
     }
 

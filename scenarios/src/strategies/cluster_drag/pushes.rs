@@ -18,7 +18,7 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{clusters, grasp, spread_of, to_tcp, to_world};
+use super::{clusters, grasp, spread_of, to_tcp, to_world, wall_overshoot};
 use crate::strategies::{GraspPlan, HandEnvelope, Observation, ObservedObject, Push, Pushes};
 
 /// How far ahead of the TCP the fist's front is [m].
@@ -110,13 +110,7 @@ fn stroke(obs: &Observation, i: usize, goal: Vec2) -> Option<Push> {
         let half = Vec2::new(other.reach_along(tcp_x(yaw)), other.reach_along(along));
         (at + half).cmple(lo).any() || (at - half).cmpge(swept_hi).any()
     });
-    let inside = [start, end].into_iter().all(|tcp| {
-        let (lo, hi) = OUTLINE;
-        [lo, Vec2::new(lo.x, hi.y), Vec2::new(hi.x, lo.y), hi].into_iter().all(|c| {
-            let q = to_world(tcp, yaw, c);
-            q.cmpge(obs.floor_min).all() && q.cmple(obs.floor_max).all()
-        })
-    });
+    let inside = [start, end].into_iter().all(|tcp| wall_overshoot(obs, OUTLINE, tcp, yaw) == 0.0);
     let z = object.position.z - object.half_extents.z + PUSH_HEIGHT;
     (clear && inside).then(|| Push { from: start.extend(z), to: end.extend(z), yaw })
 }
