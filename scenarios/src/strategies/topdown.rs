@@ -249,12 +249,15 @@ const SINGLE_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
 /// shifts along the closing axis, as shares of the slack the opening leaves
 const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
 
-/// The candidate grasps of a set: its principal direction and across it; for a single object
-/// also turns between and shifts of the centre, since one object leaves room to move the
-/// fingers off its neighbours. Each with its cost among equally ranked plans: the span along
-/// the closing axis (the tightest, for a box across its faces), and the shift.
+/// The candidate grasps of a set: several objects with the closing axis along their principal
+/// direction only, so that they stand in a row between the fingers (across it they lie side by
+/// side between the pads and squeeze out: Robotiq p = 2 on 12-cube surfaces, `P=2 N=12
+/// grasp_probe robotiq_2f85 cube_m_s 0 0 0 30`, held exactly two in 3 of 30 when the tighter
+/// span across was tried too, 27 without it); a single object also across its faces, turns
+/// between and shifts of the centre, since one object leaves room to move the fingers off its
+/// neighbours. Each with its cost among equally ranked plans: the span along the closing axis
+/// (the tightest, for a box across its faces), and the shift.
 fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(Candidate, f32)> {
-    use std::f32::consts::FRAC_PI_2;
     let base = principal_yaw(set);
     if let [one] = set {
         let mut out = Vec::new();
@@ -275,14 +278,9 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         }
         return out;
     }
-    [0.0, FRAC_PI_2]
-        .iter()
-        .map(|turn| {
-            let c = grasp_of(obs, hand, set, p, base + turn, Vec2::ZERO, CLEARANCE);
-            let cost = c.span;
-            (c, cost)
-        })
-        .collect()
+    let c = grasp_of(obs, hand, set, p, base, Vec2::ZERO, CLEARANCE);
+    let cost = c.span;
+    vec![(c, cost)]
 }
 
 /// The best plan over seeds: by `rank`, then the least cost.
