@@ -391,7 +391,7 @@ fn run_transfers(
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
         // round's transfer)
-        let to_centre = if outcome.held.is_empty() { from.centre } else { to.centre };
+        let to_centre = if outcome.held.is_empty() { from.centre } else { drop_spot(to, round) };
         outcome.record.t_transfer = transfer(world, to_centre, to.wall_height.max(from.wall_height), home)?;
         outcome.record.returning = returning;
         if outcome.held.is_empty() {
@@ -409,6 +409,16 @@ fn run_transfers(
     record.lost = n.saturating_sub(delivered + in_source);
     record.success = if all { in_source == 0 } else { delivered == goal };
     Ok(if all && record.lost > 0 { TrialStatus::ObjectsLost } else { TrialStatus::Ok })
+}
+
+/// Where round `round` releases over `bin`: the centre, then a quarter of the floor out
+/// towards each corner in turn, so that deliveries spread over the floor instead of standing
+/// in a tower above the rim (traced: the fourth cube released over the centre rested at
+/// z = 0.12 m on three others in a 0.10 m bin).
+fn drop_spot(bin: &crate::scenes::BinDef, round: u32) -> glam::Vec2 {
+    const SPOTS: [(f32, f32); 5] = [(0.0, 0.0), (0.25, 0.25), (-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25)];
+    let (x, y) = SPOTS[round as usize % SPOTS.len()];
+    bin.centre + bin.inner * glam::Vec2::new(x, y)
 }
 
 /// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the

@@ -197,8 +197,9 @@ impl<'a> TrialWorld<'a> {
         &self.shared.scene.objects
     }
 
-    /// How many of the scene's objects are in `bin`.
+    /// How many of the scene's objects are in `bin`: over its floor, at any height (a round
+    /// counts with the hand empty, and an object resting on others may stand above the rim).
     pub fn objects_in(&self, bin: &crate::scenes::BinDef) -> u32 {
-        self.objects().iter().filter(|&&b| bin.contains(self.state.body_position(self.model(), b))).count() as u32
+        self.objects().iter().filter(|&&b| bin.over_floor(self.state.body_position(self.model(), b))).count() as u32
     }
 }
