@@ -79,6 +79,21 @@ fn pta_ends_with_the_source_empty_or_says_why() {
     }
 }
 
+/// Six cubes carried one by one to the target bin all count as delivered: released over one
+/// spot they stood in a tower whose top cube, above the rim, counted as lost.
+#[test]
+fn cubes_carried_to_the_target_bin_all_count_as_delivered() {
+    let ctx = TrialContext::new();
+    for trial in 0..4 {
+        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, trial);
+        s.overrides = vec![("scene.n_objects".into(), 6.0)];
+        let r = run(&ctx, &s);
+        let held: u32 = r.round_records.iter().map(|round| round.q).sum();
+        assert_eq!(r.q + r.lost, held.min(6), "trial {trial}: {held} carried, {} delivered, {} lost", r.q, r.lost);
+        assert_eq!(r.lost, 0, "trial {trial}: {r:?}");
+    }
+}
+
 #[test]
 fn the_same_seed_gives_the_same_record() {
     let ctx = TrialContext::new();
