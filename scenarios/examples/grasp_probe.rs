@@ -1,9 +1,9 @@
 //! Probes single-object grasps on surface scenes with a hand-set TCP height, yaw offset and
 //! Barrett spread: `grasp_probe HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`
 //! (DZ: the TCP's height above the object's centre [m]).
-use scenarios::protocols::{opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
+use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
-use scenarios::strategies::{envelope, observe, ObservationNoise};
+use scenarios::strategies::envelope;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 fn main() {
@@ -45,7 +45,7 @@ fn main() {
         let mut ws = engine::Workspace::new();
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
         let mut rng = Rng::new(spec.seed);
-        let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
+        let obs = observe_bin(&world, false, &settings, &mut rng);
         let Some(mut plan) = scenarios::strategies::default_for(&env, p).plan(&obs, &env, p) else { continue };
         if std::env::var("SHOW").is_ok() {
             for o in &obs.objects {
@@ -89,10 +89,7 @@ fn main() {
             trace(&mut world, &env, &plan, plan.position);
             continue;
         }
-        let source = model.layout.source;
-        let mut relook = |w: &TrialWorld, rng: &mut Rng| {
-            scenarios::strategies::default_for(&env, p).plan(&observe(w.model(), &w.state, w.objects(), &source, ObservationNoise::default(), rng), &env, p)
-        };
+        let mut relook = |w: &TrialWorld, rng: &mut Rng| scenarios::strategies::default_for(&env, p).plan(&observe_bin(w, false, &settings, rng), &env, p);
         match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => {
                 ok += (out.record.q == p) as u32;

@@ -4,9 +4,9 @@
 //! finding where neighbours hurt). `N` cubes (default 6), `TRIALS` per sweep seed, `SWEEPS`
 //! (default "7,8,9"); the last line sums up. The figures in `strategies/cluster_drag.rs` come
 //! from `cargo run --release -p scenarios --example softhand_picks` (180 picks).
-use scenarios::protocols::{opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
+use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
-use scenarios::strategies::{envelope, observe, ObservationNoise, Strategy};
+use scenarios::strategies::{envelope, Strategy};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 fn main() {
@@ -35,7 +35,7 @@ fn main() {
         let mut ws = engine::Workspace::new();
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
         let mut rng = Rng::new(spec.seed);
-        let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
+        let obs = observe_bin(&world, false, &settings, &mut rng);
         let plan = scenarios::strategies::ClusterDrag.plan(&obs, &env, 1).unwrap();
         let tcp_yaw = plan.yaw - env.closing_yaw;
         let q = glam::Quat::from_rotation_z(-tcp_yaw);
@@ -57,10 +57,7 @@ fn main() {
         let mis = mis.min(std::f32::consts::FRAC_PI_2 - mis).to_degrees();
         s = format!(" mis {mis:.0}") + &s;
         let rim = model.layout.source.wall_height;
-        let source = model.layout.source;
-        let mut relook = |w: &TrialWorld, rng: &mut Rng| {
-            scenarios::strategies::ClusterDrag.plan(&observe(w.model(), &w.state, w.objects(), &source, ObservationNoise::default(), rng), &env, 1)
-        };
+        let mut relook = |w: &TrialWorld, rng: &mut Rng| scenarios::strategies::ClusterDrag.plan(&observe_bin(w, false, &settings, rng), &env, 1);
         let q = match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => out.record.q as i32,
             Err(_) => -1,

@@ -6,9 +6,9 @@
 //! surface, `TRIALS` scenes, `TRACE=1` prints links, forces and joints at the stall.
 use engine::Vec3;
 use scenarios::hands::{Grip, Opening};
-use scenarios::protocols::{held, Counting, TrialContext, TrialModel, TrialSettings, TrialWorld};
+use scenarios::protocols::{held, observe_bin, Counting, TrialContext, TrialModel, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
-use scenarios::strategies::{observe, ObservationNoise, Strategy};
+use scenarios::strategies::Strategy;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 fn env(k: &str, d: f32) -> f32 {
@@ -38,7 +38,7 @@ fn main() {
         let mut ws = engine::Workspace::new();
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
         let mut rng = Rng::new(spec.seed);
-        let obs = observe(world.model(), &world.state, world.objects(), &model.layout.source, ObservationNoise::default(), &mut rng);
+        let obs = observe_bin(&world, false, &settings, &mut rng);
         let envelope = scenarios::strategies::envelope(&hand);
         let plan = scenarios::strategies::ClusterDrag.plan(&obs, &envelope, 1).unwrap();
         let o = if mode == "plan" {

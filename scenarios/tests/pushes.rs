@@ -4,9 +4,9 @@
 
 use engine::Workspace;
 use glam::Vec2;
-use scenarios::protocols::{opo_round, Counting, TrialContext, TrialModel, TrialWorld};
+use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialModel, TrialWorld};
 use scenarios::rng::Rng;
-use scenarios::strategies::{envelope, observe, ClusterDrag, ObservationNoise, Strategy};
+use scenarios::strategies::{envelope, ClusterDrag, Strategy};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 /// two cubes on a 0.6 x 0.4 m floor
@@ -38,7 +38,7 @@ fn two_cubes_apart_are_pushed_together_before_the_grasp() {
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
         let mut rng = Rng::new(spec.seed);
         let source = model.layout.source;
-        let obs = observe(world.model(), &world.state, world.objects(), &source, ObservationNoise::default(), &mut rng);
+        let obs = observe_bin(&world, false, &settings, &mut rng);
         let plan = ClusterDrag.plan(&obs, &env, 2).unwrap();
         if plan.pushes.is_empty() {
             continue;
@@ -52,7 +52,7 @@ fn two_cubes_apart_are_pushed_together_before_the_grasp() {
         let mut after = None;
         let mut relook = |w: &TrialWorld, rng: &mut Rng| {
             after = Some(apart(w));
-            ClusterDrag.plan(&observe(w.model(), &w.state, w.objects(), &source, ObservationNoise::default(), rng), &env, 2)
+            ClusterDrag.plan(&observe_bin(w, false, &settings, rng), &env, 2)
         };
         let out = opo_round(&mut world, &env, &plan, 2, 0, source.wall_height, Counting::Supported, &mut rng, &mut relook).unwrap();
         let after = after.expect("the round looks again after pushing");

@@ -278,8 +278,9 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
     TrialRecord::empty(spec.clone(), settings.counting.name().into(), settings.observation.name().into(), TrialStatus::Ok)
 }
 
-/// What the robot sees over the source (or target) bin before a round.
-fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
+/// What the robot sees over the source (or target) bin before a round, as `settings` say
+/// (pose estimates with their noise, or the depth camera).
+pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
     let layout = &world.shared.layout;
     let bin = if from_target { &layout.target } else { &layout.source };
     let first = world.objects().first();

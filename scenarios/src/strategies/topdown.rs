@@ -13,12 +13,12 @@
 //! fingertips then stop short of the layer below), never lower than the fingertips allow
 //! above the floor.
 //!
-//! A single pick also turns the closing axis up to 15 degrees off the object's faces,
-//! shifts the grasp centre along and across it and opens with 12, 7 or 4 mm to spare each
-//! side, and keeps the candidate whose open fingers
-//! stay clear of the walls and land on no other object (else the one landing least deep on
-//! one), then the tightest span: one object leaves room to move the fingers off its
-//! neighbours, and fingers closing on a box's corners ride up over it.
+//! A single pick also turns the closing axis up to 15 degrees off the object's faces, shifts
+//! the grasp centre along and across it and opens with 12, 7 or 4 mm to spare each side, and
+//! keeps the candidate whose open fingers stay clear of the walls and land on no other object
+//! (else the one landing least deep on one), then the tightest span: one object leaves room
+//! to move the fingers off its neighbours, and fingers closing on a box's corners ride up
+//! over it.
 
 use engine::Vec3;
 use glam::Vec2;

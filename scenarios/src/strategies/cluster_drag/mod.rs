@@ -154,20 +154,18 @@ fn room_around(obs: &Observation, set: &[usize], tcp: Vec2, yaw: f32) -> f32 {
         .enumerate()
         .filter(|(i, _)| !set.contains(i))
         .map(|(_, o)| {
-            let p = to_tcp(tcp, yaw, o.position.truncate());
-            SWEEP
+            beyond_sweep(to_tcp(tcp, yaw, o.position.truncate()))
                 .iter()
-                .map(|&(lo, hi)| {
-                    let outside = (lo - p).max(p - hi);
-                    if outside.max_element() > 0.0 {
-                        outside.max(Vec2::ZERO).length()
-                    } else {
-                        outside.max_element()
-                    }
-                })
+                .map(|b| if b.max_element() > 0.0 { b.max(Vec2::ZERO).length() } else { b.max_element() })
                 .fold(f32::INFINITY, f32::min)
         })
         .fold(0.05, f32::min)
+}
+
+/// How far a point of the TCP frame lies beyond each rectangle of the sweep, along x and y
+/// (negative inside) [m].
+fn beyond_sweep(p: Vec2) -> [Vec2; 2] {
+    SWEEP.map(|(lo, hi)| (lo - p).max(p - hi))
 }
 
 /// The clusters of k: each object with its k - 1 nearest in the plane, each set once.
@@ -221,13 +219,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
     let tcp = centre.truncate() - along * slide;
     // objects whose centre lies in the sweep grown by `margin`
     let in_sweep = |margin: f32| {
-        obs.objects
-            .iter()
-            .filter(|o| {
-                let p = to_tcp(tcp, yaw, o.position.truncate());
-                SWEEP.iter().any(|&(lo, hi)| p.cmpge(lo - Vec2::splat(margin)).all() && p.cmple(hi + Vec2::splat(margin)).all())
-            })
-            .count() as u32
+        obs.objects.iter().filter(|o| beyond_sweep(to_tcp(tcp, yaw, o.position.truncate())).iter().any(|b| b.max_element() <= margin)).count() as u32
     };
     let predicted = in_sweep(0.0);
     let touched = in_sweep(TOUCH_MARGIN);

@@ -76,16 +76,9 @@ fn gather_to(obs: &Observation, hand: &HandEnvelope, set: &[usize], anchor: usiz
         pushes.add(stroke(&after, i, goal)?)?;
         move_to(&mut after.objects[i], goal);
     }
-    planned_after(&after, hand, k, pushes)
-}
-
-/// The grasp of the scene `after` the pushes, when it is feasible, with the pushes attached.
-fn planned_after(after: &Observation, hand: &HandEnvelope, k: u32, pushes: Pushes) -> Option<GraspPlan> {
-    if pushes.is_empty() {
-        return None;
-    }
-    let plan = grasp(after, hand, k)?;
-    plan.feasible.then_some(GraspPlan { feasible: false, pushes, ..plan })
+    // the grasp of the scene the pushes leave, when it is feasible, with the pushes attached
+    let plan = grasp(&after, hand, k).filter(|plan| plan.feasible && !pushes.is_empty())?;
+    Some(GraspPlan { feasible: false, pushes, ..plan })
 }
 
 /// The push that moves object `i` to `goal` along the line between them, if the fist can
