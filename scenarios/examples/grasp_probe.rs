@@ -1,6 +1,12 @@
 //! Probes single-object grasps on surface scenes with a hand-set TCP height, yaw offset and
 //! Barrett spread: `grasp_probe HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`
-//! (DZ: the TCP's height above the object's centre [m]).
+//! (DZ: the TCP's height above the object's centre [m]; a SPREAD other than 0 replaces the
+//! plan's). Env: `STRATEGY=barrett_paper` a built-in strategy instead of the hand's default,
+//! `SET=` overrides as in one_trial, `TRIPOD=1` a tripod opening, `FORCE=1` the force-capped
+//! close instead of the stepping routine, `RECORD=1` prints each round's record, `TRACE=1`
+//! traces the links (`STEPSEED=` seeds its stepping routine).
+mod probe_support;
+
 use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
 use scenarios::strategies::envelope;
@@ -21,6 +27,11 @@ fn main() {
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin(&hand_name).unwrap();
     let env = envelope(&hand);
+    // STRATEGY=barrett_paper: a built-in strategy instead of the hand's default for p
+    let strategy = match std::env::var("STRATEGY") {
+        Ok(name) => scenarios::strategies::builtin(&name).expect("STRATEGY names a built-in strategy"),
+        Err(_) => scenarios::strategies::default_for(&env, p),
+    };
     // SEEDS=test: the seeds of tests/protocols.rs; ONLY=3,7: just those trials
     let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
     let (seed0, sweep_seed) = if test_seeds { (0x5eed, 11) } else { (1000, 7) };
@@ -36,7 +47,8 @@ fn main() {
             trial,
             seed: seed0 + trial as u64,
             scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
-            overrides: vec![],
+            // SET="scene.bin_width=0.6": settings as in one_trial
+            overrides: probe_support::overrides_from_env(),
         };
         let mut settings = TrialSettings::default();
         settings.n_objects = std::env::var("N").map(|n| n.parse().unwrap()).unwrap_or(0);
@@ -46,7 +58,7 @@ fn main() {
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
         let mut rng = Rng::new(spec.seed);
         let obs = observe_bin(&world, false, &settings, &mut rng);
-        let Some(mut plan) = scenarios::strategies::default_for(&env, p).plan(&obs, &env, p) else { continue };
+        let Some(mut plan) = strategy.plan(&obs, &env, p) else { continue };
         if std::env::var("SHOW").is_ok() {
             for o in &obs.objects {
                 let yaw = o.rotation.to_euler(glam::EulerRot::ZYX).0;
@@ -82,17 +94,24 @@ fn main() {
             plan.preshape = v.parse().unwrap();
         }
         if spread != 0.0 {
-            world.hand.set_spread(spread).unwrap();
+            plan.spread = spread;
         }
+        // TRIPOD=1: open about where the spread fingers' closing lines meet
+        plan.tripod |= std::env::var("TRIPOD").is_ok();
+        // FORCE=1: the force-capped close instead of the stepping routine
+        plan.stepping &= std::env::var("FORCE").is_err();
         let rim = model.layout.source.wall_height;
         if std::env::var("TRACE").is_ok() {
             trace(&mut world, &env, &plan, plan.position);
             continue;
         }
-        let mut relook = |w: &TrialWorld, rng: &mut Rng| scenarios::strategies::default_for(&env, p).plan(&observe_bin(w, false, &settings, rng), &env, p);
+        let mut relook = |w: &TrialWorld, rng: &mut Rng| strategy.plan(&observe_bin(w, false, &settings, rng), &env, p);
         match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => {
                 ok += (out.record.q == p) as u32;
+                if std::env::var("RECORD").is_ok() {
+                    println!("{:?}", out.record);
+                }
                 println!(
                     "trial {trial}: n {} feasible {} q {} tg {:.2} z {:.3} yaw {:.2} open {:.3}",
                     obs.objects.len(),
@@ -113,12 +132,13 @@ fn main() {
 fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan: &scenarios::strategies::GraspPlan, obj: engine::Vec3) {
     use scenarios::hands::{Grip, Opening};
     let target = plan.position;
+    world.hand.set_spread(plan.spread).unwrap();
     let show = |w: &TrialWorld, label: &str| {
         let objs = w.objects();
         let mut all: Vec<engine::Vec3> = objs.iter().map(|&b| w.state.body_position(w.model(), b)).collect();
         all.sort_by(|a, b| (*a - obj).truncate().length().total_cmp(&(*b - obj).truncate().length()));
         let near = all[0];
-        for o in &all[1..3] {
+        for o in all.iter().skip(1).take(2) {
             println!("   next nearest {:.3},{:.3},{:.3}", o.x, o.y, o.z);
         }
         let joints: Vec<String> = w.hand.hand().joint_readings(&w.state).iter().map(|j| format!("{:.2}/{:.2}", j.position, j.effort)).collect();
@@ -135,6 +155,7 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
         .hand
         .open(match env.hand {
             "softhand2" => Opening::Full,
+            _ if plan.tripod => Opening::Tripod(plan.opening + env.aperture_offset),
             _ => Opening::Aperture(plan.opening + env.aperture_offset),
         })
         .unwrap();
@@ -143,8 +164,13 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
     show(world, "above");
     world.move_tcp(target, plan.yaw - env.closing_yaw).unwrap();
     show(world, "at grasp");
-    world.hand.close(Some(plan.force)).unwrap();
-    for _ in 0..10 {
+    println!("   tcp {:.3} {:.3} {:.3} tcp yaw {:.2}", target.x, target.y, target.z, plan.yaw - env.closing_yaw);
+    if plan.stepping {
+        world.hand.step_close(scenarios::hands::SteppingRoutine::default(), std::env::var("STEPSEED").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap();
+    } else {
+        world.hand.close(Some(plan.force)).unwrap();
+    }
+    for _ in 0..(if plan.stepping { 30 } else { 10 }) {
         let t = world.time();
         world.run_until(t + 0.1).unwrap();
         show(world, &format!("closing {:?}", world.hand.status().grip));

@@ -1,6 +1,8 @@
 //! Runs trials and prints their records: `cargo run --release -p scenarios --example one_trial -- HAND OBJECT SCENARIO PROTOCOL TARGET TRIALS`
 //! Env: `SET="scene.n_objects=6,strategy.name=1"` overrides; `SEEDS=test` takes the seeds of
 //! `tests/protocols.rs` (else the probes' seeds).
+mod probe_support;
+
 use scenarios::protocols::TrialContext;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
@@ -13,15 +15,7 @@ fn main() {
     let ctx = TrialContext::new();
     let mut ws = engine::Workspace::new();
     let scenario = Scenario::from_name(&scenario).unwrap();
-    let overrides: Vec<(String, f64)> = std::env::var("SET")
-        .unwrap_or_default()
-        .split(',')
-        .filter(|kv| !kv.is_empty())
-        .map(|kv| {
-            let (k, v) = kv.split_once('=').expect("SET takes key=value pairs");
-            (k.to_string(), v.parse().expect("SET values are numbers"))
-        })
-        .collect();
+    let overrides = probe_support::overrides_from_env();
     let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
     let (seed0, sweep_seed) = if test_seeds { (0x5eed, 11) } else { (1000, 7) };
     let mut ok = 0;

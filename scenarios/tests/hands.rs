@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use engine::model::PairMaterial;
 use engine::{step, BodyDef, BodyId, BodyKind, MassDef, MaterialDef, MaterialId, Model, ModelBuilder, Quat, Settings, ShapeDef, State, Vec3, Workspace};
-use scenarios::hands::{Grip, HandBodies, HandController, HandParams};
+use scenarios::hands::{Grip, HandBodies, HandController, HandParams, Opening};
 
 const G: f32 = 9.81;
 
@@ -319,6 +319,51 @@ fn barrett_inner_link_stops_on_a_sphere_and_the_outer_link_wraps_it() {
     assert!(sim.hand.link_force(&sim.model, &sim.state, f3) > 1.0);
     assert!(sim.hand.fingertip_forces(&sim.model, &sim.state)[2] > 1.0, "finger 3's fingertip touches the sphere");
     assert_eq!(sim.hand.palm_force(&sim.model, &sim.state), 0.0);
+}
+
+/// The tripod opening (`Opening::Tripod`, the lab's 120-degree pre-grasp): at a spread of 60
+/// degrees the three closing lines meet Aw cot(60) from the palm axis towards finger 3, and
+/// the three fingertips open to the same distance from there. Opened alike, finger 3's tip
+/// stands 43 mm nearer that point than the others' and reaches an object there first.
+#[test]
+fn barrett_tripod_opening_stands_the_fingertips_equally_far_from_where_they_close_to() {
+    let p = HandParams::builtin("barrett_bh8").unwrap();
+    let HandParams::BarrettBh8(bp) = &p else { unreachable!() };
+    let spread = 60f32.to_radians();
+    let meeting = glam::Vec2::new(0.0, bp.geometry.knuckle_offset / spread.tan());
+    // each fingertip's nearest corner to the meeting point, in the plane [m]
+    let reach = |opening: Opening| -> Vec<f32> {
+        let mut s = Scene::new(Settings { gravity: Vec3::ZERO, ..Settings::default() }, 0.5);
+        let hand = s.hand("barrett_bh8", Vec3::new(0.0, 0.0, 0.4), Quat::IDENTITY);
+        let mut sim = s.build(hand);
+        sim.controller.set_spread(spread).unwrap();
+        sim.run(1.0);
+        sim.controller.open(opening).unwrap();
+        sim.run(1.5);
+        assert_eq!(sim.step(), Grip::Open);
+        ["f1_distal", "f2_distal", "f3_distal"]
+            .iter()
+            .map(|name| {
+                let i = sim.hand.link(name).unwrap().body as usize;
+                let (c, r, h) = (sim.state.body_position(&sim.model, i as BodyId), sim.state.body_rotation[i], sim.model.body_shape[i].local_half_extents);
+                let corners = (0..8).map(|k| c + r * (h * Vec3::new([-1.0, 1.0][k & 1], [-1.0, 1.0][(k >> 1) & 1], [-1.0, 1.0][k >> 2])));
+                corners.map(|q| q.truncate().distance(meeting)).fold(f32::INFINITY, f32::min)
+            })
+            .collect()
+    };
+    let tripod = reach(Opening::Tripod(0.09));
+    println!("tripod opening 0.09: fingertips {tripod:?} m from the meeting point");
+    assert!((tripod[0] - tripod[1]).abs() < 0.001, "{tripod:?}");
+    assert!((tripod[0] - tripod[2]).abs() < 0.003, "{tripod:?}");
+    assert!((tripod[2] - 0.045).abs() < 0.01, "{tripod:?}");
+    let alike = reach(Opening::Aperture(0.09));
+    println!("alike at 0.09: {alike:?}");
+    assert!(alike[0] - alike[2] > 0.03, "{alike:?}");
+    // no meeting point at spread 0; fingers 1 and 2 cannot open nearer it than their axes
+    let e = bp.tripod_angles(0.09, 0.0).unwrap_err();
+    assert!(e.contains("spread") && e.contains("(0, pi)"), "{e}");
+    let e = bp.tripod_angles(0.03, spread).unwrap_err();
+    assert!(e.contains("fingers 1 and 2") && e.contains("0.03"), "{e}");
 }
 
 // ----------------------------------------------------------------------------------------

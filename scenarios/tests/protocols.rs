@@ -132,18 +132,24 @@ fn a_parallel_gripper_holds_two_far_more_often_than_four() {
 }
 
 /// The lab's Barrett routine, selected by `strategy = "barrett_paper"`: recorded as such,
-/// reproducible from the seed, and it picks cubes (18 of these 20 when written).
+/// reproducible from the seed, and it picks cubes from its tripod pre-grasp (8 of these 20
+/// when written: the stepped fingers touch lightly and shove a lone cube about; the
+/// force-capped close in the same tripods picks 29 of 40, and the tripod needs room that 6
+/// cubes in the default bin seldom leave). With `paper_spread = 0` it closes where the
+/// planned grasp would (18 of 20 when written).
 #[test]
 fn the_lab_barrett_routine_runs_as_its_own_strategy() {
     let ctx = TrialContext::new();
-    let paper = |t: u32| sparse_pick("barrett_bh8", t, &[("strategy.name", 1.0)]);
-    let records: Vec<TrialRecord> = (0..20).map(|t| run(&ctx, &paper(t))).collect();
-    assert!(records.iter().all(|r| r.strategy == "barrett_paper"), "{:?}", records.iter().map(|r| &r.strategy).collect::<Vec<_>>());
-    let ok = records.iter().filter(|r| r.success).count();
-    println!("barrett_paper single picks: {ok}/20");
-    assert!(ok >= 14, "the lab's routine picked a single cube in {ok} of 20 trials");
-    let again = run(&ctx, &paper(3));
-    assert_eq!((again.q, again.t_grasp, again.sim_steps), (records[3].q, records[3].t_grasp, records[3].sim_steps));
+    let picks = |overrides: &[(&str, f64)]| -> Vec<TrialRecord> { (0..20).map(|t| run(&ctx, &sparse_pick("barrett_bh8", t, overrides))).collect() };
+    let tripod = picks(&[("strategy.name", 1.0)]);
+    assert!(tripod.iter().all(|r| r.strategy == "barrett_paper"), "{:?}", tripod.iter().map(|r| &r.strategy).collect::<Vec<_>>());
+    let side_by_side = picks(&[("strategy.name", 1.0), ("strategy.paper_spread", 0.0)]);
+    let ok = |records: &[TrialRecord]| records.iter().filter(|r| r.success).count();
+    println!("barrett_paper single picks: {}/20 from the lab's tripod, {}/20 at spread 0", ok(&tripod), ok(&side_by_side));
+    assert!(ok(&tripod) >= 5, "the lab's routine picked a single cube in {} of 20 trials", ok(&tripod));
+    assert!(ok(&side_by_side) >= 14, "the lab's routine at spread 0 picked a single cube in {} of 20 trials", ok(&side_by_side));
+    let again = run(&ctx, &sparse_pick("barrett_bh8", 3, &[("strategy.name", 1.0)]));
+    assert_eq!((again.q, again.t_grasp, again.sim_steps), (tripod[3].q, tripod[3].t_grasp, tripod[3].sim_steps));
 }
 
 /// The SoftHand-2 picks by its cluster-and-drag grasp (`strategies::ClusterDrag`), coming

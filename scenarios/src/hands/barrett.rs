@@ -202,6 +202,31 @@ impl BarrettParams {
         Ok(bisect(0.0, self.meeting_angle(), |q| self.aperture(q) - aperture))
     }
 
+    /// The proximal angles of fingers 1, 2 and 3 that stand each fingertip `aperture` / 2 from
+    /// where the three closing lines meet at `spread` [rad], or why they cannot. The lines of
+    /// fingers 1 and 2 cross finger 3's (the palm's y axis) at Aw cot(spread), towards finger
+    /// 3 below 90 degrees; fingers 1 and 2 stand Aw / sin(spread) farther from that point than
+    /// from their spread axes, finger 3 Aw cot(spread) nearer than from the palm axis. Opened
+    /// alike, finger 3 would reach an object there that much earlier and shove it off.
+    pub fn tripod_angles(&self, aperture: f32, spread: f32) -> Result<[f32; 3], String> {
+        within("open", aperture, 0.0, self.aperture(0.0), "m (the barrett_bh8 tripod aperture)")?;
+        if !(spread > 0.0 && spread < std::f32::consts::PI) {
+            return Err(format!("open: a tripod opening needs the spread inside (0, pi) rad, got {spread}"));
+        }
+        let aw = self.geometry.knuckle_offset;
+        let (spread_finger, finger_3) = (aperture - 2.0 * aw / spread.sin(), aperture + 2.0 * aw / spread.tan());
+        let angle = |a: f32, finger: &str| {
+            self.angle_for_aperture(a).map_err(|_| {
+                format!(
+                    "open: a tripod aperture of {aperture} m at spread {spread} rad needs {finger} opened to {a:.4} m, outside 0..{:.4}",
+                    self.aperture(0.0)
+                )
+            })
+        };
+        let (a12, a3) = (angle(spread_finger, "fingers 1 and 2")?, angle(finger_3, "finger 3")?);
+        Ok([a12, a12, a3])
+    }
+
     /// Time to close on nothing until every link is at its limit [s].
     pub fn closing_on_nothing_time(&self) -> f32 {
         let d = &self.drive;
@@ -371,8 +396,9 @@ struct FingerState {
 #[derive(Clone, Debug, PartialEq)]
 enum Mode {
     /// to a proximal angle [rad]
+    /// fingers 1, 2 and 3 to proximal angles [rad]
     Open {
-        angle: f32,
+        angles: [f32; 3],
     },
     Closing,
     /// the lab's stochastic finger routine
@@ -449,7 +475,7 @@ pub(super) struct BarrettFingers {
 impl BarrettFingers {
     pub fn new(p: &BarrettParams) -> Self {
         BarrettFingers {
-            mode: Mode::Open { angle: 0.0 },
+            mode: Mode::Open { angles: [0.0; 3] },
             spread: 0.0,
             distal_cap: p.drive.fingertip_force * p.geometry.distal_length,
             fingers: [FingerState::default(); 3],
@@ -461,7 +487,14 @@ impl BarrettFingers {
             Some(a) => p.angle_for_aperture(a).map_err(HandError)?,
             None => 0.0,
         };
-        self.mode = Mode::Open { angle };
+        self.mode = Mode::Open { angles: [angle; 3] };
+        Ok(())
+    }
+
+    /// Opens the fingers about where their closing lines meet at the current spread
+    /// (`BarrettParams::tripod_angles`).
+    pub fn open_tripod(&mut self, p: &BarrettParams, aperture: f32) -> Result<(), HandError> {
+        self.mode = Mode::Open { angles: p.tripod_angles(aperture, self.spread).map_err(HandError)? };
         Ok(())
     }
 
@@ -563,12 +596,12 @@ impl BarrettFingers {
                     (true, false) => Grip::ClosedOnNothing,
                 }
             }
-            Mode::Open { angle } => {
-                let angle = *angle;
-                let targets = [angle, (d.distal_ratio * angle).min(d.distal_max)];
+            Mode::Open { angles } => {
+                let angles = *angles;
                 let mut there = true;
-                for k in 0..3 {
-                    for (j, target, speed) in [(layout.proximal[k], targets[0], w), (layout.distal[k], targets[1], w * d.distal_ratio)] {
+                for (k, angle) in angles.into_iter().enumerate() {
+                    let distal = (d.distal_ratio * angle).min(d.distal_max);
+                    for (j, target, speed) in [(layout.proximal[k], angle, w), (layout.distal[k], distal, w * d.distal_ratio)] {
                         state.set_joint_motor(model, j, MotorCommand::PositionLimited { target, max_speed: speed, max_effort: d.hold_torque });
                         let (q, rate) = (state.joint_position[j as usize], state.joint_velocity[j as usize]);
                         there &= (q - target).abs() < 0.01 && rate.abs() < 0.05;

@@ -27,6 +27,9 @@ pub enum Opening {
     /// robotiq_2f85: the gap between the pads [m]; barrett_bh8: twice a fingertip's distance
     /// from the palm axis (see `BarrettParams::aperture`) [m]
     Aperture(f32),
+    /// barrett_bh8 with its fingers spread (0 < spread < pi): every fingertip half this far
+    /// from where the three closing lines meet (`BarrettParams::tripod_angles`) [m]
+    Tripod(f32),
     /// softhand2: the two synergy values, closing in [0, 1] and pre-shaping in [-1, 1]
     Synergies { close: f32, preshape: f32 },
 }
@@ -120,16 +123,20 @@ impl HandController {
                 Opening::Full => f.open(p, p.geometry.stroke, None),
                 Opening::Aperture(a) => f.open(p, a, None),
                 Opening::Synergies { .. } => Err(HandError("open: robotiq_2f85 opens to an aperture in metres, not to synergy values".into())),
+                Opening::Tripod(_) => Err(HandError("open: robotiq_2f85 has no tripod; it opens to an aperture in metres".into())),
             },
             (Fingers::Barrett(f), HandParams::BarrettBh8(p)) => match opening {
                 Opening::Full => f.open(p, None),
                 Opening::Aperture(a) => f.open(p, Some(a)),
+                Opening::Tripod(a) => f.open_tripod(p, a),
                 Opening::Synergies { .. } => Err(HandError("open: barrett_bh8 opens to an aperture in metres, not to synergy values".into())),
             },
             (Fingers::SoftHand(f), HandParams::SoftHand2(p)) => match opening {
                 Opening::Full => f.preshape(p, 0.0, 0.0),
                 Opening::Synergies { close, preshape } => f.preshape(p, close, preshape),
-                Opening::Aperture(_) => Err(HandError("open: softhand2 opens to a pre-shape [close, preshape] of synergy values, not to an aperture".into())),
+                Opening::Aperture(_) | Opening::Tripod(_) => {
+                    Err(HandError("open: softhand2 opens to a pre-shape [close, preshape] of synergy values, not to an aperture".into()))
+                }
             },
             _ => unreachable!("fingers follow the params"),
         }

@@ -50,6 +50,8 @@ pub struct TrialSettings {
     pub camera_noise: f32,
     /// the lab's Barrett routine (`strategy = "barrett_paper"`) instead of the planned grasp
     pub barrett_paper: bool,
+    /// the routine's spread of fingers 1 and 2 [rad] (`paper_spread` is twice it, in degrees)
+    pub paper_spread: f32,
     /// a user's planner for every round instead of the built-in strategies
     /// (`TrialContext::with_planner`)
     pub planner: Option<Planner>,
@@ -100,6 +102,7 @@ impl Default for TrialSettings {
             camera_noise: 0.001,
             planner: None,
             barrett_paper: false,
+            paper_spread: strategies::BARRETT_PAPER_SPREAD,
         }
     }
 }
@@ -110,7 +113,7 @@ impl TrialSettings {
         if let Some(planner) = &self.planner {
             Box::new(planner.clone())
         } else if self.barrett_paper {
-            Box::new(strategies::BarrettPaper)
+            Box::new(strategies::BarrettPaper { spread: self.paper_spread })
         } else {
             strategies::default_for(env, p)
         }
@@ -129,6 +132,7 @@ impl TrialSettings {
                 "strategy.noise_yaw" => self.noise.yaw = *v as f32,
                 "strategy.observation" => self.observation = ObservationKind::from_code(*v),
                 "strategy.name" => self.barrett_paper = *v == 1.0,
+                "strategy.paper_spread" => self.paper_spread = (0.5 * *v as f32).to_radians(),
                 _ => {}
             }
         }

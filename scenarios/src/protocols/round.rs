@@ -37,6 +37,7 @@ pub struct RoundOutcome {
 fn opening_for(env: &HandEnvelope, plan: &GraspPlan) -> Opening {
     match env.opens_by {
         OpensBy::Synergies => Opening::Synergies { close: plan.preclose, preshape: plan.preshape },
+        OpensBy::Aperture if plan.tripod => Opening::Tripod(plan.opening + env.aperture_offset),
         OpensBy::Aperture => Opening::Aperture(plan.opening + env.aperture_offset),
     }
 }

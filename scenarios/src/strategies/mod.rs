@@ -6,15 +6,17 @@
 //! `Observation` (object poses as a pose estimator would give them, with noise) and the
 //! hand's `HandEnvelope`; it never reads the simulator's state.
 
+mod barrett_paper;
 mod cluster_drag;
 mod observe;
 mod perceive;
 mod topdown;
 
+pub use barrett_paper::{BarrettPaper, BARRETT_PAPER_SPREAD};
 pub use cluster_drag::{ClusterDrag, DRAG_AFTER};
 pub use observe::{observe, ObservationNoise};
 pub use perceive::{perceive, segment, ObjectHint, ObservationKind, Segment};
-pub use topdown::{BarrettPaper, SinglePick, TopDown};
+pub use topdown::{SinglePick, TopDown};
 
 use engine::{Quat, Vec3};
 
@@ -208,6 +210,9 @@ pub struct GraspPlan {
     pub preshape: f32,
     /// barrett_bh8: the spread of fingers 1 and 2 before the approach [rad]
     pub spread: f32,
+    /// barrett_bh8 with a spread in (0, pi): `opening` is twice each fingertip's distance from
+    /// where the three closing lines meet (`hands::Opening::Tripod`), not across the palm axis
+    pub tripod: bool,
     /// barrett_bh8: close with the lab's stochastic finger routine instead of the force-capped
     /// close
     pub stepping: bool,

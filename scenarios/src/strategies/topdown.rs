@@ -27,48 +27,13 @@ use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Pushes, Strate
 use crate::trial::Scenario;
 
 /// clearance each side of the set when opening [m]
-const CLEARANCE: f32 = 0.012;
+pub(super) const CLEARANCE: f32 = 0.012;
 
 #[derive(Clone, Debug, Default)]
 pub struct TopDown;
 
 #[derive(Clone, Debug, Default)]
 pub struct SinglePick;
-
-/// The benchmark authors' Barrett routine (HANDS.md) as a strategy: the planned place, depth
-/// and opening for the target (as `TopDown`, or `SinglePick` for p = 1), then the seeded
-/// stochastic finger steps (`hands::SteppingRoutine`) instead of a force-capped close.
-///
-/// Departure: the lab's hard-coded pre-grasp spreads the fingers 120 degrees (the real hand's
-/// total spread; fingers 1, 2 and 3 then stand 120 degrees apart, 60 degrees of this model's
-/// joint). The planner's hand envelope is that of spread 0 (fingers 1 and 2 beside each other
-/// facing finger 3), and a tripod placed by it picked 1 cube in 20, so the routine runs at
-/// spread 0 here; `BARRETT_PAPER_SPREAD` is the place to change that once the envelope knows
-/// the tripod.
-#[derive(Clone, Debug, Default)]
-pub struct BarrettPaper;
-
-/// the spread of fingers 1 and 2 the routine closes with [rad]
-pub const BARRETT_PAPER_SPREAD: f32 = 0.0;
-
-impl Strategy for BarrettPaper {
-    fn name(&self) -> &'static str {
-        "barrett_paper"
-    }
-
-    fn unsuitable(&self, hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
-        (hand.hand != "barrett_bh8").then(|| format!("barrett_paper is the lab's routine for barrett_bh8, not {}", hand.hand))
-    }
-
-    fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
-        best_plan(observation, hand, p.max(1)).map(|mut plan| {
-            plan.regrasp = false;
-            plan.spread = BARRETT_PAPER_SPREAD;
-            plan.stepping = true;
-            plan
-        })
-    }
-}
 
 fn top_layer(obs: &Observation) -> Vec<usize> {
     let Some(highest) = obs.objects.iter().map(|o| o.top()).reduce(f32::max) else { return Vec::new() };
@@ -170,13 +135,12 @@ fn extent(set: &[&ObservedObject], centre2: Vec2, axis: Vec2) -> (f32, f32) {
     })
 }
 
-/// A candidate grasp with what ranking it needs: the set's span along the closing axis,
-/// whether the open fingers clear the walls and how deep they land on other objects.
-struct Candidate {
-    plan: GraspPlan,
-    span: f32,
-    walls_ok: bool,
-    landing: f32,
+/// A candidate grasp with what ranking it needs: whether the open fingers clear the walls
+/// and how deep they land on other objects.
+pub(super) struct Candidate {
+    pub plan: GraspPlan,
+    pub walls_ok: bool,
+    pub landing: f32,
 }
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
@@ -218,20 +182,21 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         regrasp: hand.can_regrasp && p > 1,
         preshape: 0.0,
         spread: 0.0,
+        tripod: false,
         stepping: false,
         drag: 0.0,
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    Candidate { plan, span, walls_ok, landing }
+    Candidate { plan, walls_ok, landing }
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then landing least deep on objects under its fingers.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-struct Rank(bool, bool, bool, f32);
+pub(super) struct Rank(bool, bool, bool, f32);
 
-fn rank(obs: &Observation, c: &Candidate) -> Rank {
+pub(super) fn rank(obs: &Observation, c: &Candidate) -> Rank {
     Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, -c.landing)
 }
 
@@ -270,7 +235,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
                     for across in SINGLE_SHIFTS_ACROSS {
                         let shift = Vec2::new(along * slack, across);
                         let c = grasp_of(obs, hand, set, p, yaw, shift, clearance);
-                        let cost = c.span + shift.length() + (CLEARANCE - clearance);
+                        let cost = (hi - lo) + shift.length() + (CLEARANCE - clearance);
                         out.push((c, cost));
                     }
                 }
@@ -278,13 +243,22 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         }
         return out;
     }
-    let c = grasp_of(obs, hand, set, p, base, Vec2::ZERO, CLEARANCE);
-    let cost = c.span;
-    vec![(c, cost)]
+    let (lo, hi) = extent(set, set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32, Vec2::new(base.cos(), base.sin()));
+    vec![(grasp_of(obs, hand, set, p, base, Vec2::ZERO, CLEARANCE), hi - lo)]
 }
 
-/// The best plan over seeds: by `rank`, then the least cost.
-fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
+/// The candidate grasps of a set of objects to be taken together, each with its cost among
+/// equally ranked plans.
+pub(super) type Candidates<'c> = dyn Fn(&Observation, &HandEnvelope, &[&ObservedObject], u32) -> Vec<(Candidate, f32)> + 'c;
+
+/// The best plan of the top-down grasp.
+pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
+    best_plan_by(obs, hand, p, &candidates)
+}
+
+/// The best plan over seeds of the top layer, each with its p - 1 nearest neighbours, among
+/// the grasps `candidates_of` offers for them: by `rank`, then the least cost.
+pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &Candidates) -> Option<GraspPlan> {
     let layer = top_layer(obs);
     let mut best: Option<(Rank, GraspPlan, f32)> = None;
     for &seed in &layer {
@@ -300,7 +274,7 @@ fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan
             continue;
         }
         let set: Vec<&ObservedObject> = std::iter::once(seed).chain(others.into_iter().take(p as usize - 1)).map(|i| &obs.objects[i]).collect();
-        for (c, cost) in candidates(obs, hand, &set, p) {
+        for (c, cost) in candidates_of(obs, hand, &set, p) {
             let mine = rank(obs, &c);
             if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                 best = Some((mine, c.plan, cost));

@@ -31,6 +31,8 @@ pub enum Setting {
     /// the grasp strategy: "planned" (the baselines of SPEC section 6) or "barrett_paper" (the
     /// lab's stochastic Barrett routine, barrett_bh8 only)
     Strategy,
+    /// the angle between fingers 1 and 2 in the lab routine's pre-grasp [deg]
+    PaperSpread,
     /// inner floor width (x) of both bins [m]
     BinWidth,
     /// inner floor depth (y) of both bins [m]
@@ -40,7 +42,7 @@ pub enum Setting {
 }
 
 impl Setting {
-    pub const ALL: [Setting; 13] = [
+    pub const ALL: [Setting; 14] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -51,6 +53,7 @@ impl Setting {
         Setting::NoisePosition,
         Setting::NoiseYaw,
         Setting::Strategy,
+        Setting::PaperSpread,
         Setting::BinWidth,
         Setting::BinDepth,
         Setting::BinWallHeight,
@@ -68,6 +71,7 @@ impl Setting {
             Setting::NoisePosition => "noise_position",
             Setting::NoiseYaw => "noise_yaw",
             Setting::Strategy => "strategy",
+            Setting::PaperSpread => "paper_spread",
             Setting::BinWidth => "bin_width",
             Setting::BinDepth => "bin_depth",
             Setting::BinWallHeight => "bin_wall_height",
@@ -91,6 +95,7 @@ impl Setting {
             Setting::NoisePosition => "strategy.noise_position",
             Setting::NoiseYaw => "strategy.noise_yaw",
             Setting::Strategy => "strategy.name",
+            Setting::PaperSpread => "strategy.paper_spread",
             Setting::BinWidth => "scene.bin_width",
             Setting::BinDepth => "scene.bin_depth",
             Setting::BinWallHeight => "scene.bin_wall_height",
@@ -126,6 +131,9 @@ impl Setting {
             Setting::NoisePosition => "pose observation position noise, standard deviation [m], >= 0",
             Setting::NoiseYaw => "pose observation yaw noise, standard deviation [rad], >= 0",
             Setting::Strategy => "grasp strategy: \"planned\" (default) or \"barrett_paper\" (the lab's Barrett routine; other hands skip)",
+            Setting::PaperSpread => {
+                "barrett_paper's pre-grasp: the angle between fingers 1 and 2 [deg], 0 or 90 to 180 (default 120, the lab's: the three fingers 120 degrees apart; 0: side by side, as the planned grasp)"
+            }
             Setting::BinWidth => "inner floor width (x) of both bins [m], 0.1 to 2 (default 0.30)",
             Setting::BinDepth => "inner floor depth (y) of both bins [m], 0.1 to 2 (default 0.20); the target bin stays 0.25 m beyond the source",
             Setting::BinWallHeight => "wall height of both bins, the rim [m], 0.02 to 0.5 (default 0.10)",
@@ -158,6 +166,13 @@ impl Setting {
                     None => Err(format!("{} must be a number, not {}", self.name(), value.type_str())),
                 }
             }
+            Setting::PaperSpread => match number() {
+                Some(x) if x == 0.0 || (90.0..=180.0).contains(&x) => Ok(x),
+                Some(x) => Err(format!(
+                    "paper_spread = {x} must be 0 or between 90 and 180 [deg] (below 90 fingers 1 and 2 cannot open around where the three close to)"
+                )),
+                None => Err(format!("paper_spread must be a number, not {}", value.type_str())),
+            },
             Setting::NoisePosition | Setting::NoiseYaw => match number() {
                 Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
                 Some(x) => Err(format!("{} = {x} must be a number of at least 0", self.name())),

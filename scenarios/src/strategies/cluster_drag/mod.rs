@@ -237,6 +237,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
         regrasp: false,
         preshape: 0.0,
         spread: 0.0,
+        tripod: false,
         stepping: false,
         drag: DRAG,
         preclose: PRECLOSE,
