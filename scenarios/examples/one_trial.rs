@@ -1,6 +1,7 @@
 //! Runs trials and prints their records: `cargo run --release -p scenarios --example one_trial -- HAND OBJECT SCENARIO PROTOCOL TARGET TRIALS`
 //! Env: `SET="scene.n_objects=6,strategy.name=1"` overrides; `SEEDS=test` takes the seeds of
-//! `tests/protocols.rs` (else the probes' seeds).
+//! `tests/protocols.rs` (else the probes' seeds), `SEEDS=5000:13` trial seeds from 5000 and
+//! scenes of sweep seed 13.
 mod probe_support;
 
 use scenarios::protocols::TrialContext;
@@ -17,7 +18,9 @@ fn main() {
     let scenario = Scenario::from_name(&scenario).unwrap();
     let overrides = probe_support::overrides_from_env();
     let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
-    let (seed0, sweep_seed) = if test_seeds { (0x5eed, 11) } else { (1000, 7) };
+    // SEEDS=FIRST:SWEEP: trial seeds from FIRST, scenes from sweep seed SWEEP
+    let given = std::env::var("SEEDS").ok().and_then(|s| s.split_once(':').map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap())));
+    let (seed0, sweep_seed) = given.unwrap_or(if test_seeds { (0x5eed, 11) } else { (1000, 7) });
     let mut ok = 0;
     for trial in 0..trials {
         let spec = TrialSpec {

@@ -112,15 +112,19 @@ fn single_object_picking_succeeds_on_a_surface() {
     assert!(ok >= 38, "robotiq_2f85 picked a single cube_m_s in {ok} of 40 trials");
 }
 
-/// The Barrett hand's open fingers reach 52 mm past the opening on both sides, so a 12-cube
-/// surface leaves it nowhere clear to descend (30 of 40 picks there, 1 judged feasible);
-/// six cubes leave room. The issue asks 95 % (38 of 40); 39 of these 40 when written.
+/// The Barrett hand's open fingers reach 52 mm past the opening on both sides, fingers 1 and
+/// 2 75 mm across, finger 3 25 mm: on six cubes there is room (39 of these 40 when written;
+/// the issue asks 95 %, 38 of 40); on the default 12-cube surface it picks where finger 3
+/// alone lands beside a neighbour (37 of 40 when written, 94 and 92 of 100 on two other
+/// seed sets; 30 of 40 when the planner took both sides as wide).
 #[test]
-fn barrett_single_object_picking_succeeds_on_a_sparse_surface() {
+fn barrett_single_object_picking_succeeds_on_a_surface() {
     let ctx = TrialContext::new();
-    let ok = (0..40).filter(|&t| run(&ctx, &sparse_pick("barrett_bh8", t, &[])).success).count();
-    println!("barrett_bh8 single picks: {ok}/40");
-    assert!(ok >= 38, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
+    let sparse = (0..40).filter(|&t| run(&ctx, &sparse_pick("barrett_bh8", t, &[])).success).count();
+    let default = (0..40).filter(|&t| run(&ctx, &spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+    println!("barrett_bh8 single picks: {sparse}/40 on 6 cubes, {default}/40 on 12");
+    assert!(sparse >= 38, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {sparse} of 40 trials");
+    assert!(default >= 35, "barrett_bh8 picked a single cube_m_s (12 on the surface) in {default} of 40 trials");
 }
 
 #[test]

@@ -100,11 +100,14 @@ pub struct HandEnvelope {
     pub outer_rise: f32,
     /// half the width of the open hand across the closing axis, for wall clearance [m]
     pub outer_half_width: f32,
+    /// the same on the side the closing axis points to, where it differs (Barrett: finger 3
+    /// alone, across the palm from fingers 1 and 2 side by side) [m]
+    pub far_half_width: f32,
     /// added to a plan's opening (between the fingers' inner faces) to get the opening the
     /// hand is commanded to (Barrett: between the fingertips' centre lines) [m]
     pub aperture_offset: f32,
     /// the yaw of the closing axis in the TCP frame [rad] (Robotiq: the TCP's x; Barrett and
-    /// SoftHand-2: its y, finger 3 or the thumb at -y against the others)
+    /// SoftHand-2: its y; the Barrett's finger 3 stands at +y, across from fingers 1 and 2)
     pub closing_yaw: f32,
     /// the grip force a plan asks for [N]
     pub grip_force: f32,
@@ -137,6 +140,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             outer_reach: 2.0 * p.geometry.pad_half_thickness,
             outer_rise: 0.0,
             outer_half_width: p.geometry.pad_half_width,
+            far_half_width: p.geometry.pad_half_width,
             aperture_offset: 0.0,
             closing_yaw: 0.0,
             grip_force: p.drive.grip_force,
@@ -160,6 +164,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 outer_reach: 0.045 + g.link_half_thickness,
                 outer_rise: 0.033,
                 outer_half_width: g.knuckle_offset + g.link_half_width,
+                far_half_width: g.link_half_width,
                 aperture_offset: 2.0 * g.link_half_thickness,
                 closing_yaw: FRAC_PI_2,
                 grip_force: p.drive.fingertip_force,
@@ -179,6 +184,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             outer_reach: 0.03,
             outer_rise: 0.0,
             outer_half_width: p.palm.half_extents[0] + 0.01,
+            far_half_width: p.palm.half_extents[0] + 0.01,
             aperture_offset: 0.0,
             closing_yaw: FRAC_PI_2,
             grip_force: p.drive.grasp_force,

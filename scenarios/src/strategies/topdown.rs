@@ -19,6 +19,15 @@
 //! (else the one landing least deep on one), then the tightest span: one object leaves room
 //! to move the fingers off its neighbours, and fingers closing on a box's corners ride up
 //! over it.
+//!
+//! The open fingers' footprint, for walls and for landing on other objects, reaches
+//! `outer_reach` past each side of the opening, `outer_half_width` across on the side the
+//! closing axis points away from and `far_half_width` on the side it points to. The Barrett's
+//! two sides differ (fingers 1 and 2 side by side, 75 mm across, facing finger 3 alone, 25 mm),
+//! so its grasps are tried with the closing axis either way round: finger 3 goes where the
+//! neighbours are. That took Barrett single picks on 12-cube surfaces from 75 to 94 of 100
+//! (`SET=scene.n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`; the tests'
+//! seeds, `SEEDS=test ... 40`: 30 to 37).
 
 use engine::Vec3;
 use glam::Vec2;
@@ -66,9 +75,8 @@ fn wall_overshoot(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let across = Vec2::new(-axis.y, axis.x);
     let reach = 0.5 * opening + hand.outer_reach;
-    let half_width = hand.outer_half_width;
-    let corners =
-        [axis * reach + across * half_width, axis * reach - across * half_width, -axis * reach + across * half_width, -axis * reach - across * half_width];
+    let (near, far) = (hand.outer_half_width, hand.far_half_width);
+    let corners = [axis * reach + across * far, axis * reach - across * far, -axis * reach + across * near, -axis * reach - across * near];
     let (mut low, mut high) = (Vec2::ZERO, Vec2::ZERO);
     for c in corners {
         let q = centre + c;
@@ -102,7 +110,8 @@ fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32,
             // an object whose centre lies between the fingers but whose side reaches out
             // under one of them is landed on as well
             let in_zone = along + r_along > inner && near < inner + hand.outer_reach;
-            let side = d.dot(across).abs() < hand.outer_half_width + r_across;
+            let width = if d.dot(axis) > 0.0 { hand.far_half_width } else { hand.outer_half_width };
+            let side = d.dot(across).abs() < width + r_across;
             let underside = lowest + hand.outer_rise * (near - inner) / hand.outer_reach;
             (in_zone && side).then(|| o.top() - underside)
         })
@@ -203,6 +212,9 @@ pub(super) fn rank(obs: &Observation, c: &Candidate) -> Rank {
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
 /// near its faces only, since fingers closing on a box's corners ride up over it
 const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
+/// the same turned half round, for a hand whose two sides differ (Barrett: finger 3 alone on
+/// one side, fingers 1 and 2 side by side on the other)
+const SINGLE_TURNS_HALF_ROUND: [f32; 6] = [180.0, 165.0, 195.0, 270.0, 255.0, 285.0];
 /// shifts of a single pick's grasp centre across the closing axis [m]
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
 /// clearances each side of the object a single pick tries [m]: narrower openings land the
@@ -226,7 +238,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     let base = principal_yaw(set);
     if let [one] = set {
         let mut out = Vec::new();
-        for turn in SINGLE_TURNS {
+        for &turn in SINGLE_TURNS.iter().chain(half_round(hand, &SINGLE_TURNS_HALF_ROUND)) {
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
             for clearance in SINGLE_CLEARANCES {
@@ -244,12 +256,24 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         return out;
     }
     let (lo, hi) = extent(set, set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32, Vec2::new(base.cos(), base.sin()));
-    vec![(grasp_of(obs, hand, set, p, base, Vec2::ZERO, CLEARANCE), hi - lo)]
+    std::iter::once(&0.0)
+        .chain(half_round(hand, &[180.0]))
+        .map(|turn| (grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::ZERO, CLEARANCE), hi - lo))
+        .collect()
 }
 
 /// The candidate grasps of a set of objects to be taken together, each with its cost among
 /// equally ranked plans.
 pub(super) type Candidates<'c> = dyn Fn(&Observation, &HandEnvelope, &[&ObservedObject], u32) -> Vec<(Candidate, f32)> + 'c;
+
+/// `turns` for a hand whose two sides differ, none for one whose sides are alike [deg].
+fn half_round<'t>(hand: &HandEnvelope, turns: &'t [f32]) -> &'t [f32] {
+    if hand.far_half_width != hand.outer_half_width {
+        turns
+    } else {
+        &[]
+    }
+}
 
 /// The best plan of the top-down grasp.
 pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
@@ -364,16 +388,34 @@ mod tests {
     }
 
     #[test]
+    fn finger_3_alone_lands_on_less_than_fingers_1_and_2_side_by_side() {
+        let hand = barrett();
+        let centre = Vec3::new(0.0, 0.0, 0.033);
+        // 45 mm along the closing axis, 35 mm across it: clear of finger 3 (12.5 mm wide each
+        // side) at +x, under finger 1 or 2 (37.5 mm) at -x
+        let beside_3 = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.045, 0.035, 0.0)]);
+        let beside_12 = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.045, 0.035, 0.0)]);
+        assert_eq!(landing_depth(&beside_3, &hand, centre, 0.0, 0.059), 0.0);
+        assert!(landing_depth(&beside_12, &hand, centre, 0.0, 0.059) > 0.0);
+        // the planner turns finger 3 towards the neighbour
+        let plan = SinglePick.plan(&beside_12, &hand, 1).unwrap();
+        assert!(plan.feasible, "{plan:?}");
+        let axis = Vec2::new(plan.yaw.cos(), plan.yaw.sin());
+        assert!(axis.dot(Vec2::new(-0.045, 0.035)) > 0.0, "finger 3 points away from the neighbour: {plan:?}");
+    }
+
+    #[test]
     fn a_neighbour_beside_the_opening_that_reaches_under_a_finger_is_landed_on() {
         let hand = barrett();
-        // centre 20 mm along the axis (inside half the 59 mm opening), 50 mm across: outside
-        // the closing box, but its side reaches 37.5 mm along, under the finger
-        let obs = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.02, 0.05, 0.0)]);
+        // centre 20 mm along the axis towards fingers 1 and 2 (inside half the 59 mm
+        // opening), 50 mm across: outside the closing box, but its side reaches 37.5 mm
+        // along, under a finger
+        let obs = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.02, 0.05, 0.0)]);
         let centre = Vec3::new(0.0, 0.0, 0.033);
         assert_eq!(swept(&obs, &hand, centre, 0.0, 0.059), 1);
         assert!(landing_depth(&obs, &hand, centre, 0.0, 0.059) > 0.0);
         // moved out of the fingers' width, it is clear
-        let clear = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.02, 0.06, 0.0)]);
+        let clear = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.02, 0.06, 0.0)]);
         assert_eq!(landing_depth(&clear, &hand, centre, 0.0, 0.059), 0.0);
     }
 }
