@@ -1,8 +1,8 @@
 //! Probes single-object grasps on surface scenes with a hand-set TCP height, yaw offset and
 //! Barrett spread: `grasp_probe HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`
 //! (DZ: the TCP's height above the object's centre [m]; a SPREAD other than 0 replaces the
-//! plan's). Env: `STRATEGY=barrett_paper` a built-in strategy instead of the hand's default,
-//! `SET=` overrides as in one_trial, `TRIPOD=1` a tripod opening, `FORCE=1` the force-capped
+//! plan's). Env: `SET=` overrides as in one_trial (`SET=strategy.name=1` plans with
+//! `barrett_paper`), `TRIPOD=1` a tripod opening, `FORCE=1` the force-capped
 //! close instead of the stepping routine, `RECORD=1` prints each round's record, `TRACE=1`
 //! traces the links (`STEPSEED=` seeds its stepping routine).
 mod probe_support;
@@ -27,11 +27,6 @@ fn main() {
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin(&hand_name).unwrap();
     let env = envelope(&hand);
-    // STRATEGY=barrett_paper: a built-in strategy instead of the hand's default for p
-    let strategy = match std::env::var("STRATEGY") {
-        Ok(name) => scenarios::strategies::builtin(&name).expect("STRATEGY names a built-in strategy"),
-        Err(_) => scenarios::strategies::default_for(&env, p),
-    };
     // SEEDS=test: the seeds of tests/protocols.rs; ONLY=3,7: just those trials
     let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
     let (seed0, sweep_seed) = if test_seeds { (0x5eed, 11) } else { (1000, 7) };
@@ -50,8 +45,11 @@ fn main() {
             // SET="scene.bin_width=0.6": settings as in one_trial
             overrides: probe_support::overrides_from_env(),
         };
-        let mut settings = TrialSettings::default();
-        settings.n_objects = std::env::var("N").map(|n| n.parse().unwrap()).unwrap_or(0);
+        let mut settings = TrialSettings::default().apply(&spec.overrides);
+        if let Ok(n) = std::env::var("N") {
+            settings.n_objects = n.parse().unwrap();
+        }
+        let strategy = settings.strategy_for(&env, p);
         let scene = ctx.scene(&spec, &settings).unwrap();
         let model = scenarios::protocols::TrialModel::build(&scene, &hand).unwrap();
         let mut ws = engine::Workspace::new();
@@ -130,9 +128,11 @@ fn main() {
 }
 
 fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan: &scenarios::strategies::GraspPlan, obj: engine::Vec3) {
-    use scenarios::hands::{Grip, Opening};
+    use scenarios::hands::Grip;
     let target = plan.position;
-    world.hand.set_spread(plan.spread).unwrap();
+    if env.spreads {
+        world.hand.set_spread(plan.spread).unwrap();
+    }
     let show = |w: &TrialWorld, label: &str| {
         let objs = w.objects();
         let mut all: Vec<engine::Vec3> = objs.iter().map(|&b| w.state.body_position(w.model(), b)).collect();
@@ -151,14 +151,7 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
             println!("   {} z {:.3}..{:.3} x {:.3}..{:.3} y {:.3}..{:.3}", l.name, lo.z, hi.z, lo.x, hi.x, lo.y, hi.y);
         }
     };
-    world
-        .hand
-        .open(match env.hand {
-            "softhand2" => Opening::Full,
-            _ if plan.tripod => Opening::Tripod(plan.opening + env.aperture_offset),
-            _ => Opening::Aperture(plan.opening + env.aperture_offset),
-        })
-        .unwrap();
+    world.hand.open(scenarios::protocols::opening_for(env, plan, 1.0)).unwrap();
     world.move_tcp(target + engine::Vec3::new(0.0, 0.0, 0.1), plan.yaw - env.closing_yaw).unwrap();
     world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
     show(world, "above");

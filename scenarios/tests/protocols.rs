@@ -140,7 +140,7 @@ fn a_parallel_gripper_holds_two_far_more_often_than_four() {
 /// when written: the stepped fingers touch lightly and shove a lone cube about; the
 /// force-capped close in the same tripods picks 29 of 40, and the tripod needs room that 6
 /// cubes in the default bin seldom leave). With `paper_spread = 0` it closes where the
-/// planned grasp would (18 of 20 when written).
+/// planned grasp would (20 of 20 when written).
 #[test]
 fn the_lab_barrett_routine_runs_as_its_own_strategy() {
     let ctx = TrialContext::new();

@@ -395,7 +395,6 @@ struct FingerState {
 
 #[derive(Clone, Debug, PartialEq)]
 enum Mode {
-    /// to a proximal angle [rad]
     /// fingers 1, 2 and 3 to proximal angles [rad]
     Open {
         angles: [f32; 3],

@@ -28,7 +28,8 @@ pub enum Opening {
     /// from the palm axis (see `BarrettParams::aperture`) [m]
     Aperture(f32),
     /// barrett_bh8 with its fingers spread (0 < spread < pi): every fingertip half this far
-    /// from where the three closing lines meet (`BarrettParams::tripod_angles`) [m]
+    /// from where the three closing lines meet (`BarrettParams::tripod_angles`), at the spread
+    /// last set (`set_spread` first) [m]
     Tripod(f32),
     /// softhand2: the two synergy values, closing in [0, 1] and pre-shaping in [-1, 1]
     Synergies { close: f32, preshape: f32 },

@@ -13,7 +13,7 @@ mod runner;
 mod world;
 
 pub use count::{held, Counting};
-pub use round::{keep_plan, opo_round, transfer, Relook, HOLD};
+pub use round::{keep_plan, opening_for, opo_round, transfer, Relook, HOLD};
 pub use runner::ProtocolRunner;
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 

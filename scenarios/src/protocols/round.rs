@@ -23,6 +23,8 @@ const LIFT_ABOVE_RIM: f32 = 0.12;
 const CLOSE_TIMEOUT: f64 = 4.0;
 /// longest wait for the fingers to open [s]
 const OPEN_TIMEOUT: f64 = 3.0;
+/// a re-grasp opens to this share of the plan's opening, so loose extras fall away
+const REGRASP_OPENING: f32 = 0.8;
 /// how fast a push moves: slow enough that the pushed object slides without tumbling [m/s]
 /// [assumption]
 const PUSH_SPEED: f32 = 0.05;
@@ -34,11 +36,14 @@ pub struct RoundOutcome {
     pub held: Vec<BodyId>,
 }
 
-fn opening_for(env: &HandEnvelope, plan: &GraspPlan) -> Opening {
+/// The opening a plan commands the hand to, `share` of the plan's width (1 before the grasp,
+/// less to loosen for a re-grasp; a pre-shape stays as planned).
+pub fn opening_for(env: &HandEnvelope, plan: &GraspPlan, share: f32) -> Opening {
+    let width = (plan.opening + env.aperture_offset) * share;
     match env.opens_by {
         OpensBy::Synergies => Opening::Synergies { close: plan.preclose, preshape: plan.preshape },
-        OpensBy::Aperture if plan.tripod => Opening::Tripod(plan.opening + env.aperture_offset),
-        OpensBy::Aperture => Opening::Aperture(plan.opening + env.aperture_offset),
+        OpensBy::Aperture if plan.tripod => Opening::Tripod(width),
+        OpensBy::Aperture => Opening::Aperture(width),
     }
 }
 
@@ -84,7 +89,7 @@ pub fn opo_round(
     if env.spreads {
         world.hand.set_spread(plan.spread).map_err(|e| Interrupt::Diverged(e.0))?;
     }
-    world.hand.open(opening_for(env, plan)).map_err(|e| Interrupt::Diverged(e.0))?;
+    world.hand.open(opening_for(env, plan, 1.0)).map_err(|e| Interrupt::Diverged(e.0))?;
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
     world.move_tcp(target, yaw)?;
@@ -107,7 +112,7 @@ pub fn opo_round(
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     if plan.regrasp {
         // open slightly and close again: loose extras fall away
-        world.hand.open(Opening::Aperture((plan.opening + env.aperture_offset) * 0.8)).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.open(opening_for(env, plan, REGRASP_OPENING)).map_err(|e| Interrupt::Diverged(e.0))?;
         world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
         world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
         world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;

@@ -15,7 +15,7 @@
 //! (`TopDown`), fingers 1 and 2 side by side.
 //!
 //! The model a user can replace: finger k closes along a line in the plane towards the meeting
-//! point, its open footprint a strip `2 (outer_half_width - half_width)` wide from its tip out
+//! point, its open footprint a strip `2 far_half_width` (one finger's width) wide from its tip out
 //! by `outer_reach`, its underside rising by `outer_rise` over that strip from `reach_below`
 //! under the TCP; fingers 1 and 2's spread axes stand `half_width` either side of the palm
 //! axis. The closing volume is the triangle of the three fingertips: an object whose centre
@@ -24,13 +24,16 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::topdown::{best_plan, best_plan_by, Candidate, CLEARANCE};
+use super::topdown::{best_plan, best_plan_by, centroid, grasp_height, in_reach_below, Candidate, CLEARANCE};
 use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Pushes, Strategy};
 use crate::trial::Scenario;
 
 #[derive(Clone, Debug)]
 pub struct BarrettPaper {
-    /// the spread of fingers 1 and 2 the routine closes with, in [0, pi/2] [rad]
+    /// the spread of fingers 1 and 2 the routine closes with [rad]: 0 (side by side, where the
+    /// planned grasp would close) or up to pi/2; below about 35 degrees the fingers cannot open
+    /// around where their closing lines meet and the strategy finds no plan (the sweep setting
+    /// `paper_spread` takes 90 to 180 degrees between the fingers, 45 to 90 of this)
     pub spread: f32,
 }
 
@@ -64,18 +67,38 @@ impl Strategy for BarrettPaper {
         let plan = if self.spread == 0.0 {
             best_plan(observation, hand, p.max(1))
         } else {
-            best_plan_by(observation, hand, p.max(1), &|obs, hand, set, p| tripod_candidates(obs, hand, set, p, self.spread))
+            let tripod = Tripod::of(hand, self.spread);
+            best_plan_by(observation, hand, p.max(1), &|obs, hand, set, p| tripod_candidates(obs, hand, set, p, &tripod))
         };
-        plan.map(|plan| GraspPlan { regrasp: false, spread: self.spread, stepping: true, ..plan })
+        plan.map(|plan| GraspPlan { regrasp: false, stepping: true, ..plan })
     }
 }
 
-/// The three fingers of the tripod in the TCP frame: the meeting point of their closing lines
-/// and each finger's outward unit direction (fingers 1, 2, 3).
-fn tripod(hand: &HandEnvelope, spread: f32) -> (Vec2, [Vec2; 3]) {
-    let (s, c) = spread.sin_cos();
-    let meeting = Vec2::new(0.0, hand.half_width * c / s);
-    (meeting, [Vec2::new(s, -c), Vec2::new(-s, -c), Vec2::Y])
+/// The fingers spread to `spread`, in the TCP frame: where their three closing lines meet,
+/// each finger's outward unit direction (fingers 1, 2, 3), and the plan openings the hand can
+/// take about that point.
+struct Tripod {
+    spread: f32,
+    meeting: Vec2,
+    outward: [Vec2; 3],
+    /// fingers 1 and 2 cannot open nearer the meeting point than their spread axes [m]
+    narrowest: f32,
+    /// finger 3 opens the meeting point's distance wider than the others [m]
+    widest: f32,
+}
+
+impl Tripod {
+    fn of(hand: &HandEnvelope, spread: f32) -> Tripod {
+        let (s, c) = spread.sin_cos();
+        let aw = hand.half_width;
+        Tripod {
+            spread,
+            meeting: Vec2::new(0.0, aw * c / s),
+            outward: [Vec2::new(s, -c), Vec2::new(-s, -c), Vec2::Y],
+            narrowest: 2.0 * aw / s - hand.aperture_offset,
+            widest: hand.max_opening - 2.0 * aw * c / s,
+        }
+    }
 }
 
 /// A vector of the TCP frame in the world, the TCP turned by `tcp_yaw`.
@@ -83,29 +106,25 @@ fn turned(v: Vec2, tcp_yaw: f32) -> Vec2 {
     Vec2::from_angle(tcp_yaw).rotate(v)
 }
 
-fn tripod_candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, spread: f32) -> Vec<(Candidate, f32)> {
-    let centre = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32;
-    let (meeting, outward) = tripod(hand, spread);
-    let (s, c) = spread.sin_cos();
-    // fingers 1 and 2 cannot open nearer the meeting point than their spread axes, and finger
-    // 3 opens the meeting point's distance wider than the others
-    let narrowest = 2.0 * hand.half_width / s - hand.aperture_offset;
-    let widest = hand.max_opening - 2.0 * hand.half_width * c / s;
+fn tripod_candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, tripod: &Tripod) -> Vec<(Candidate, f32)> {
     let mut out = Vec::new();
-    if narrowest > widest {
+    if tripod.narrowest > tripod.widest {
         return out;
     }
+    let centre = centroid(set);
     for shift in SHIFTS {
         let at = centre + shift;
         for turn in 0..TURNS {
             let tcp_yaw = turn as f32 * std::f32::consts::TAU / TURNS as f32;
-            let fingers = outward.map(|u| turned(u, tcp_yaw));
             // how far the set reaches along each finger from the meeting point
-            let reach = fingers.map(|u| set.iter().map(|o| (o.position.truncate() - at).dot(u) + o.reach_along(u)).fold(0.0, f32::max));
+            let reach = tripod.outward.map(|u| {
+                let u = turned(u, tcp_yaw);
+                set.iter().map(|o| (o.position.truncate() - at).dot(u) + o.reach_along(u)).fold(0.0, f32::max)
+            });
             for clearance in CLEARANCES {
                 let needed = 2.0 * (reach.into_iter().fold(0.0, f32::max) + clearance);
-                let opening = needed.clamp(narrowest, widest);
-                let candidate = tripod_grasp(obs, hand, set, p, (at, tcp_yaw), meeting, &fingers, opening, needed > widest);
+                let candidate = tripod_grasp(obs, hand, set, p, tripod, (at, tcp_yaw), needed);
+                let opening = candidate.plan.opening;
                 out.push((candidate, opening + (CLEARANCE - clearance) + shift.length()));
             }
         }
@@ -113,28 +132,23 @@ fn tripod_candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObj
     out
 }
 
-/// The tripod grasp with the meeting point at `centre`, the hand turned by `tcp_yaw` (the
-/// plan's spread is set by the caller).
-#[allow(clippy::too_many_arguments)]
+/// The tripod grasp with the meeting point at `centre`, the hand turned by `tcp_yaw`, opening
+/// as `needed` as the hand can (wider than the widest: infeasible).
 fn tripod_grasp(
     obs: &Observation,
     hand: &HandEnvelope,
     set: &[&ObservedObject],
     p: u32,
+    tripod: &Tripod,
     (centre, tcp_yaw): (Vec2, f32),
-    meeting: Vec2,
-    fingers: &[Vec2; 3],
-    opening: f32,
-    too_wide: bool,
+    needed: f32,
 ) -> Candidate {
-    let n = set.len() as f32;
-    let tcp = centre - turned(meeting, tcp_yaw);
-    // as the top-down grasp: touch a little above the mean centre height, never lower than
-    // the fingertips allow above the floor
-    let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / n + hand.contact_below;
-    let z = z.max(hand.reach_below + 0.004);
+    let opening = needed.clamp(tripod.narrowest, tripod.widest);
+    let tcp = centre - turned(tripod.meeting, tcp_yaw);
+    let z = grasp_height(set, hand);
+    let fingers = tripod.outward.map(|u| turned(u, tcp_yaw));
     let faces = fingers.map(|u| centre + u * 0.5 * opening);
-    let predicted = obs.objects.iter().filter(|o| inside(o.position.truncate(), &faces) && o.position.z - o.half_extents.z < z).count() as u32;
+    let predicted = obs.objects.iter().filter(|o| inside(o.position.truncate(), &faces) && in_reach_below(o, hand, z)).count() as u32;
     let walls_ok = fingers
         .iter()
         .zip(&faces)
@@ -142,7 +156,7 @@ fn tripod_grasp(
     let lowest = z - hand.reach_below;
     let landing = fingers.iter().zip(&faces).map(|(&u, &face)| strip_landing(obs, hand, face, u, lowest)).fold(0.0, f32::max);
     let plan = GraspPlan {
-        feasible: predicted == p && !too_wide && walls_ok && landing == 0.0,
+        feasible: predicted == p && needed <= tripod.widest && walls_ok && landing == 0.0,
         predicted,
         position: Vec3::new(tcp.x, tcp.y, z),
         yaw: tcp_yaw + hand.closing_yaw,
@@ -150,9 +164,9 @@ fn tripod_grasp(
         force: hand.grip_force,
         regrasp: false,
         preshape: 0.0,
-        spread: 0.0,
+        spread: tripod.spread,
         tripod: true,
-        stepping: true,
+        stepping: false,
         drag: 0.0,
         preclose: 0.0,
         pushes: Pushes::NONE,
@@ -167,14 +181,9 @@ fn inside(q: Vec2, faces: &[Vec2; 3]) -> bool {
     d.iter().all(|&v| v >= 0.0) || d.iter().all(|&v| v <= 0.0)
 }
 
-/// half the width of a finger's open footprint [m]
-fn finger_half_width(hand: &HandEnvelope) -> f32 {
-    hand.outer_half_width - hand.half_width
-}
-
 /// The corners of a finger's open footprint: from its inner face at `face` out along `u`.
 fn strip_corners(hand: &HandEnvelope, face: Vec2, u: Vec2) -> [Vec2; 4] {
-    let (across, w) = (u.perp(), finger_half_width(hand));
+    let (across, w) = (u.perp(), hand.far_half_width);
     let far = face + u * hand.outer_reach;
     [face + across * w, face - across * w, far + across * w, far - across * w]
 }
@@ -182,7 +191,7 @@ fn strip_corners(hand: &HandEnvelope, face: Vec2, u: Vec2) -> [Vec2; 4] {
 /// How deep the finger whose inner face is at `face`, opening along `u`, would land on an
 /// object while descending, its underside `lowest` at the face [m]; zero when on none.
 fn strip_landing(obs: &Observation, hand: &HandEnvelope, face: Vec2, u: Vec2, lowest: f32) -> f32 {
-    let (across, w) = (u.perp(), finger_half_width(hand));
+    let (across, w) = (u.perp(), hand.far_half_width);
     obs.objects
         .iter()
         .filter_map(|o| {
@@ -215,13 +224,13 @@ mod tests {
 
     /// The meeting point in the world for a plan.
     fn meeting_of(plan: &GraspPlan, hand: &HandEnvelope) -> Vec2 {
-        plan.position.truncate() + turned(tripod(hand, BARRETT_PAPER_SPREAD).0, plan.yaw - hand.closing_yaw)
+        plan.position.truncate() + turned(Tripod::of(hand, BARRETT_PAPER_SPREAD).meeting, plan.yaw - hand.closing_yaw)
     }
 
     #[test]
     fn the_three_closing_lines_meet_where_the_tripod_is_centred() {
         let hand = barrett();
-        let (meeting, outward) = tripod(&hand, BARRETT_PAPER_SPREAD);
+        let Tripod { meeting, outward, .. } = Tripod::of(&hand, BARRETT_PAPER_SPREAD);
         // finger 1's closing line runs through its spread axis at (Aw, 0), finger 3's along y
         let k1 = Vec2::new(hand.half_width, 0.0);
         assert!((meeting - k1).perp_dot(outward[0]).abs() < 1e-6);
@@ -261,7 +270,7 @@ mod tests {
         assert!(plan.feasible, "{plan:?}");
         let tcp_yaw = plan.yaw - hand.closing_yaw;
         let centre = meeting_of(&plan, &hand);
-        for u in tripod(&hand, BARRETT_PAPER_SPREAD).1 {
+        for u in Tripod::of(&hand, BARRETT_PAPER_SPREAD).outward {
             let face = centre + turned(u, tcp_yaw) * 0.5 * plan.opening;
             assert_eq!(strip_landing(&obs, &hand, face, turned(u, tcp_yaw), plan.position.z - hand.reach_below), 0.0);
         }

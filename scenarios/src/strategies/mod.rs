@@ -98,7 +98,8 @@ pub struct HandEnvelope {
     /// how far the underside of the open fingers rises over `outer_reach`, from the fingertips
     /// out (Barrett: the distal links slope up to their elbows; Robotiq: flat pads) [m]
     pub outer_rise: f32,
-    /// half the width of the open hand across the closing axis, for wall clearance [m]
+    /// half the width of the open hand across the closing axis, for walls and landing on other
+    /// objects, on the side the closing axis points away from (Barrett: fingers 1 and 2) [m]
     pub outer_half_width: f32,
     /// the same on the side the closing axis points to, where it differs (Barrett: finger 3
     /// alone, across the palm from fingers 1 and 2 side by side) [m]

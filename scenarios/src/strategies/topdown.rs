@@ -52,6 +52,25 @@ fn top_layer(obs: &Observation) -> Vec<usize> {
     layer
 }
 
+/// Whether the fingers of a TCP at height `z` reach `o` while closing: its centre no higher
+/// than its own half height over the TCP, its bottom above the fingertips' lowest point.
+pub(super) fn in_reach_below(o: &ObservedObject, hand: &HandEnvelope, z: f32) -> bool {
+    o.position.z <= z + o.half_extents.z && o.position.z + o.half_extents.z >= z - hand.reach_below
+}
+
+/// The set's centre in the plane [m].
+pub(super) fn centroid(set: &[&ObservedObject]) -> Vec2 {
+    set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32
+}
+
+/// The TCP's height for grasping `set`: a little above the mean centre height, so the
+/// fingertips stop short of the layer below, and never lower than the fingertips allow above
+/// the floor [m].
+pub(super) fn grasp_height(set: &[&ObservedObject], hand: &HandEnvelope) -> f32 {
+    let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / set.len() as f32 + hand.contact_below;
+    z.max(hand.reach_below + 0.004)
+}
+
 /// Objects inside the swept box of a grasp at (centre, yaw, opening).
 fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> u32 {
     let axis = Vec2::new(yaw.cos(), yaw.sin());
@@ -63,8 +82,7 @@ fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening
             let r = o.half_extents.truncate().length() * 0.5 + 0.5 * o.half_extents.x.min(o.half_extents.y);
             let along = d.dot(axis).abs() <= 0.5 * opening - 0.3 * r;
             let side = d.dot(across).abs() <= hand.half_width + r;
-            let height = o.position.z <= centre.z + o.half_extents.z && o.position.z + o.half_extents.z >= centre.z - hand.reach_below;
-            along && side && height
+            along && side && in_reach_below(o, hand, centre.z)
         })
         .count() as u32
 }
@@ -124,7 +142,7 @@ fn principal_yaw(set: &[&ObservedObject]) -> f32 {
     if let [o] = set {
         return if o.footprint.x <= o.footprint.y { o.yaw } else { o.yaw + std::f32::consts::FRAC_PI_2 };
     }
-    let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32;
+    let centre2 = centroid(set);
     let (mut sxx, mut sxy, mut syy) = (0.0f32, 0.0f32, 0.0f32);
     for o in set {
         let d = o.position.truncate() - centre2;
@@ -154,9 +172,9 @@ pub(super) struct Candidate {
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
 /// (along the closing axis, across it) [m].
-fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> Candidate {
-    let n = set.len() as f32;
-    let centre2 = set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / n;
+/// Also gives the set's span along the closing axis [m].
+fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> (Candidate, f32) {
+    let centre2 = centroid(set);
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let (lo, hi) = extent(set, centre2, axis);
     let span = hi - lo;
@@ -173,11 +191,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     centre2 -= axis * (off_axis - off_axis.clamp(-slack, slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
-    // touch a little above the mean centre height, so the fingertips stop short of the layer
-    // below, and never lower than the fingertips allow above the floor
-    let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / n + hand.contact_below;
-    let z = z.max(hand.reach_below + 0.004);
-    let position = Vec3::new(centre2.x, centre2.y, z);
+    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand));
     let predicted = swept(obs, hand, position, yaw, opening);
     let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
     let landing = landing_depth(obs, hand, position, yaw, opening);
@@ -197,24 +211,21 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    Candidate { plan, walls_ok, landing }
+    (Candidate { plan, walls_ok, landing }, span)
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then landing least deep on objects under its fingers.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-pub(super) struct Rank(bool, bool, bool, f32);
+struct Rank(bool, bool, bool, f32);
 
-pub(super) fn rank(obs: &Observation, c: &Candidate) -> Rank {
+fn rank(obs: &Observation, c: &Candidate) -> Rank {
     Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, -c.landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
 /// near its faces only, since fingers closing on a box's corners ride up over it
 const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
-/// the same turned half round, for a hand whose two sides differ (Barrett: finger 3 alone on
-/// one side, fingers 1 and 2 side by side on the other)
-const SINGLE_TURNS_HALF_ROUND: [f32; 6] = [180.0, 165.0, 195.0, 270.0, 255.0, 285.0];
 /// shifts of a single pick's grasp centre across the closing axis [m]
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
 /// clearances each side of the object a single pick tries [m]: narrower openings land the
@@ -238,7 +249,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     let base = principal_yaw(set);
     if let [one] = set {
         let mut out = Vec::new();
-        for &turn in SINGLE_TURNS.iter().chain(half_round(hand, &SINGLE_TURNS_HALF_ROUND)) {
+        for turn in both_ways(hand, &SINGLE_TURNS) {
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
             for clearance in SINGLE_CLEARANCES {
@@ -246,33 +257,29 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
                 for along in SINGLE_SHIFTS_ALONG {
                     for across in SINGLE_SHIFTS_ACROSS {
                         let shift = Vec2::new(along * slack, across);
-                        let c = grasp_of(obs, hand, set, p, yaw, shift, clearance);
-                        let cost = (hi - lo) + shift.length() + (CLEARANCE - clearance);
-                        out.push((c, cost));
+                        let (c, span) = grasp_of(obs, hand, set, p, yaw, shift, clearance);
+                        out.push((c, span + shift.length() + (CLEARANCE - clearance)));
                     }
                 }
             }
         }
         return out;
     }
-    let (lo, hi) = extent(set, set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32, Vec2::new(base.cos(), base.sin()));
-    std::iter::once(&0.0)
-        .chain(half_round(hand, &[180.0]))
-        .map(|turn| (grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::ZERO, CLEARANCE), hi - lo))
-        .collect()
+    both_ways(hand, &[0.0]).into_iter().map(|turn| grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::ZERO, CLEARANCE)).collect()
 }
 
 /// The candidate grasps of a set of objects to be taken together, each with its cost among
 /// equally ranked plans.
 pub(super) type Candidates<'c> = dyn Fn(&Observation, &HandEnvelope, &[&ObservedObject], u32) -> Vec<(Candidate, f32)> + 'c;
 
-/// `turns` for a hand whose two sides differ, none for one whose sides are alike [deg].
-fn half_round<'t>(hand: &HandEnvelope, turns: &'t [f32]) -> &'t [f32] {
+/// The turns to try [deg]: `turns`, then, for a hand whose two sides differ (the Barrett:
+/// finger 3 alone on one, fingers 1 and 2 side by side on the other), each turned half round.
+fn both_ways(hand: &HandEnvelope, turns: &[f32]) -> Vec<f32> {
+    let mut all = turns.to_vec();
     if hand.far_half_width != hand.outer_half_width {
-        turns
-    } else {
-        &[]
+        all.extend(turns.iter().map(|t| t + 180.0));
     }
+    all
 }
 
 /// The best plan of the top-down grasp.

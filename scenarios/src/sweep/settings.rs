@@ -169,7 +169,7 @@ impl Setting {
             Setting::PaperSpread => match number() {
                 Some(x) if x == 0.0 || (90.0..=180.0).contains(&x) => Ok(x),
                 Some(x) => Err(format!(
-                    "paper_spread = {x} must be 0 or between 90 and 180 [deg] (below 90 fingers 1 and 2 cannot open around where the three close to)"
+                    "paper_spread = {x} must be 0 or between 90 and 180 [deg] (at 90 fingers 1 and 2 stand 35 mm or more from where the three close to, below it farther still, and the hand soon cannot open around that point)"
                 )),
                 None => Err(format!("paper_spread must be a number, not {}", value.type_str())),
             },
