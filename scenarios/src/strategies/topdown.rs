@@ -215,12 +215,16 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
-/// feasible, then clear of the walls, then landing least deep on objects under its fingers.
+/// feasible, then clear of the walls, then (taking several) sweeping in the target count, then
+/// landing least deep on objects under its fingers. Ranking the count before the landing
+/// among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
+/// (`one_trial robotiq_2f85 cube_m_s pile opo 2 20`, `SEEDS=test` and not; 8 and 2 before), on
+/// surfaces 19 and 17 (18, 17); for single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-struct Rank(bool, bool, bool, f32);
+struct Rank(bool, bool, bool, bool, f32);
 
-fn rank(obs: &Observation, c: &Candidate) -> Rank {
-    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, -c.landing)
+fn rank(obs: &Observation, c: &Candidate, p: u32) -> Rank {
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, p == 1 || c.plan.predicted == p, -c.landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
@@ -306,7 +310,7 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
         }
         let set: Vec<&ObservedObject> = std::iter::once(seed).chain(others.into_iter().take(p as usize - 1)).map(|i| &obs.objects[i]).collect();
         for (c, cost) in candidates_of(obs, hand, &set, p) {
-            let mine = rank(obs, &c);
+            let mine = rank(obs, &c, p);
             if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                 best = Some((mine, c.plan, cost));
             }
