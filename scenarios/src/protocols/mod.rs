@@ -304,17 +304,16 @@ pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettin
     }
 }
 
-/// Plans a round over the source (or target) bin.
+/// Plans an OPO round over the source bin.
 fn plan_round(
     world: &TrialWorld,
     strategy: &dyn Strategy,
     env: &strategies::HandEnvelope,
     p: u32,
-    from_target: bool,
     settings: &TrialSettings,
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
-    strategy.plan(&observe_bin(world, from_target, settings, rng), env, p)
+    strategy.plan(&observe_bin(world, false, settings, rng), env, p)
 }
 
 fn run_opo(
@@ -328,11 +327,11 @@ fn run_opo(
     let p = spec.cell.target.max(1);
     let strategy = settings.strategy_for(env, p);
     record.strategy = strategy.name().into();
-    let Some(plan) = plan_round(world, strategy.as_ref(), env, p, false, settings, rng) else {
+    let Some(plan) = plan_round(world, strategy.as_ref(), env, p, settings, rng) else {
         return Ok(TrialStatus::Infeasible);
     };
     let rim = world.shared.layout.source.wall_height;
-    let mut relook = |world: &TrialWorld, rng: &mut Rng| plan_round(world, strategy.as_ref(), env, p, false, settings, rng);
+    let mut relook = |world: &TrialWorld, rng: &mut Rng| plan_round(world, strategy.as_ref(), env, p, settings, rng);
     let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting, rng, &mut relook)?;
     record.q = outcome.record.q;
     record.success = outcome.record.q == p;
@@ -388,11 +387,8 @@ fn run_transfers(
             return Ok(TrialStatus::Infeasible);
         };
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
-        let mut relook = |world: &TrialWorld, rng: &mut Rng| {
-            let mut observation = observe_bin(world, returning, settings, rng);
-            observation.missed = missed.clone();
-            settings.strategy_for(env, p).plan(&observation, env, p)
-        };
+        let mut relook =
+            |world: &TrialWorld, rng: &mut Rng| settings.strategy_for(env, p).plan(&observe_round(world, returning, &missed, settings, rng), env, p);
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
         // round's transfer)
@@ -430,6 +426,12 @@ fn drop_spot(bin: &crate::scenes::BinDef, round: u32) -> glam::Vec2 {
 /// strategy judges feasible, or feasible after the pushes it plans, else a single pick (its
 /// best plan, feasible or not). One observation serves every candidate p, as one camera shot
 /// would.
+/// What a transfer round sees: the bin as `observe_bin` does, and where this trial's earlier
+/// rounds missed.
+fn observe_round(world: &TrialWorld, from_target: bool, missed: &[glam::Vec2], settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
+    strategies::Observation { missed: missed.to_vec(), ..observe_bin(world, from_target, settings, rng) }
+}
+
 fn choose_round(
     world: &TrialWorld,
     env: &strategies::HandEnvelope,
@@ -439,8 +441,7 @@ fn choose_round(
     settings: &TrialSettings,
     rng: &mut Rng,
 ) -> Option<(u32, strategies::GraspPlan)> {
-    let mut observation = observe_bin(world, from_target, settings, rng);
-    observation.missed = missed.to_vec();
+    let observation = observe_round(world, from_target, missed, settings, rng);
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
         let plan = settings.strategy_for(env, p).plan(&observation, env, p);

@@ -206,20 +206,11 @@ fn strip_landing(obs: &Observation, hand: &HandEnvelope, face: Vec2, u: Vec2, lo
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_scenes::{cube_at, hand, observation};
     use super::*;
-    use engine::Quat;
-
-    fn cube_at(x: f32, y: f32) -> ObservedObject {
-        let h = 0.0175;
-        ObservedObject { position: Vec3::new(x, y, h), rotation: Quat::IDENTITY, half_extents: Vec3::splat(h), yaw: 0.0, footprint: Vec2::splat(h) }
-    }
-
-    fn observation(objects: Vec<ObservedObject>) -> Observation {
-        Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: "poses", missed: vec![] }
-    }
 
     fn barrett() -> HandEnvelope {
-        super::super::envelope(&crate::hands::HandParams::builtin("barrett_bh8").unwrap())
+        hand("barrett_bh8")
     }
 
     /// The meeting point in the world for a plan.
@@ -244,7 +235,7 @@ mod tests {
     #[test]
     fn a_lone_cube_is_centred_in_a_feasible_tripod_of_the_lab_routine() {
         let hand = barrett();
-        let plan = BarrettPaper::default().plan(&observation(vec![cube_at(0.02, -0.01)]), &hand, 1).unwrap();
+        let plan = BarrettPaper::default().plan(&observation(vec![cube_at(0.02, -0.01, 0.0)]), &hand, 1).unwrap();
         assert!(plan.feasible && plan.predicted == 1 && plan.tripod && plan.stepping, "{plan:?}");
         assert_eq!(plan.spread, BARRETT_PAPER_SPREAD);
         assert!(meeting_of(&plan, &hand).distance(Vec2::new(0.02, -0.01)) < 1e-5);
@@ -255,7 +246,7 @@ mod tests {
     #[test]
     fn at_spread_zero_the_routine_closes_where_the_planned_grasp_would() {
         let hand = barrett();
-        let obs = observation(vec![cube_at(0.02, -0.01), cube_at(-0.07, 0.03)]);
+        let obs = observation(vec![cube_at(0.02, -0.01, 0.0), cube_at(-0.07, 0.03, 0.0)]);
         let paper = BarrettPaper { spread: 0.0 }.plan(&obs, &hand, 1).unwrap();
         let planned = super::super::SinglePick.plan(&obs, &hand, 1).unwrap();
         assert_eq!(paper, GraspPlan { stepping: true, ..planned });
@@ -265,7 +256,7 @@ mod tests {
     #[test]
     fn the_tripod_turns_its_fingers_off_a_neighbour() {
         let hand = barrett();
-        let obs = observation(vec![cube_at(0.0, 0.0), cube_at(0.0, 0.06)]);
+        let obs = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.0, 0.06, 0.0)]);
         let plan = BarrettPaper::default().plan(&obs, &hand, 1).unwrap();
         assert!(plan.feasible, "{plan:?}");
         let tcp_yaw = plan.yaw - hand.closing_yaw;

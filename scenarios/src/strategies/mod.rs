@@ -10,6 +10,8 @@ mod barrett_paper;
 mod cluster_drag;
 mod observe;
 mod perceive;
+#[cfg(test)]
+mod test_scenes;
 mod topdown;
 
 pub use barrett_paper::{BarrettPaper, BARRETT_PAPER_SPREAD};

@@ -356,27 +356,11 @@ impl Strategy for SinglePick {
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_scenes::{cube_at, hand, observation};
     use super::*;
-    use engine::Quat;
-
-    fn cube_at(x: f32, y: f32, yaw: f32) -> ObservedObject {
-        let h = 0.0175;
-        let (c, s) = (yaw.cos().abs(), yaw.sin().abs());
-        ObservedObject {
-            position: Vec3::new(x, y, h),
-            rotation: Quat::from_rotation_z(yaw),
-            half_extents: Vec3::new(h * (c + s), h * (c + s), h),
-            yaw,
-            footprint: Vec2::splat(h),
-        }
-    }
-
-    fn observation(objects: Vec<ObservedObject>) -> Observation {
-        Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: "poses", missed: vec![] }
-    }
 
     fn barrett() -> HandEnvelope {
-        super::super::envelope(&crate::hands::HandParams::builtin("barrett_bh8").unwrap())
+        hand("barrett_bh8")
     }
 
     #[test]

@@ -28,15 +28,16 @@ pub fn simulated_objects() -> Vec<&'static str> {
 
 /// The built-in strategies (`crate::strategies::STRATEGY_NAMES`), each with a line for `mog list`.
 pub fn strategies() -> Vec<(&'static str, &'static str)> {
-    let doc = |name: &str| {
-        match name {
+    let doc = |name: &str| match name {
         "topdown" => "top-down multi-object grasp planned from the observation and p (Robotiq, Barrett)",
         "sop" => "single-object picking, every hand (softhand2: its cluster-and-drag grasp of one); the t_SOG and t_sopt calibration",
         "cluster_drag" => "the softhand2 baseline: cluster k objects under the open hand, drag them in as it closes (surface scenario)",
-        "barrett_paper" => "the lab's Barrett routine (HANDS.md): a 120-degree tripod pre-grasp, then stochastic finger steps; select with [overrides] strategy = \"barrett_paper\" (paper_spread sets the pre-grasp)",
+        "barrett_paper" => {
+            "the lab's Barrett routine (HANDS.md): a 120-degree tripod pre-grasp, then stochastic finger steps; \
+             select with [overrides] strategy = \"barrett_paper\" (paper_spread sets the pre-grasp)"
+        }
         "fake" => "test-only: synthetic records, simulates nothing (MOGBENCH_FAKE_RUNNER=1)",
         _ => "",
-    }
     };
     crate::strategies::STRATEGY_NAMES.iter().map(|&n| (n, doc(n))).collect()
 }

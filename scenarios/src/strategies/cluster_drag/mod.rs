@@ -248,25 +248,16 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
 
 #[cfg(test)]
 mod tests {
+    use super::super::test_scenes::{cube_at, hand, observation};
     use super::*;
-    use engine::Quat;
 
+    /// A 35 mm cube on the floor at (x, y), square to the axes.
     pub(super) fn cube(x: f32, y: f32) -> ObservedObject {
-        ObservedObject {
-            position: Vec3::new(x, y, 0.0175),
-            rotation: Quat::IDENTITY,
-            half_extents: Vec3::splat(0.0175),
-            yaw: 0.0,
-            footprint: glam::Vec2::splat(0.0175),
-        }
-    }
-
-    fn observation(objects: Vec<ObservedObject>) -> Observation {
-        Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: "poses", missed: vec![] }
+        cube_at(x, y, 0.0)
     }
 
     pub(super) fn softhand() -> HandEnvelope {
-        super::super::envelope(&crate::hands::HandParams::builtin("softhand2").unwrap())
+        hand("softhand2")
     }
 
     #[test]
