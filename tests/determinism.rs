@@ -85,7 +85,7 @@ fn one_thread_and_two_threads_give_identical_worlds() {
 /// The hash of six P30 worlds after 600 steps. It changes whenever the physics changes on
 /// purpose (a solver, narrow-phase or default-settings change): then run this test, check
 /// that the other physics tests still pass, and paste the new value it prints here.
-const GOLDEN: u64 = 0xb62319b80064f711;
+const GOLDEN: u64 = 0xbc7605ef4654e487;
 
 #[test]
 fn golden_hash_of_six_p30_worlds() {
@@ -127,4 +127,72 @@ fn a_diverging_world_stops_with_a_status_and_its_neighbours_go_on() {
     nan[0].body_velocity[bad as usize] = Vec3::new(f32::NAN, 0.0, 0.0);
     run_on(1, &model, &mut nan, 10);
     assert!(matches!(nan[0].status, Status::Diverged { reason: DivergenceReason::NotFinite, .. }), "{}", nan[0].status);
+}
+
+/// One shape of every kind, about 40 mm across.
+fn every_shape() -> Vec<(&'static str, mogbench::engine::ShapeDef)> {
+    use mogbench::engine::ShapeDef;
+    let tetra = vec![Vec3::new(0.02, 0.0, -0.01), Vec3::new(-0.01, 0.017, -0.01), Vec3::new(-0.01, -0.017, -0.01), Vec3::new(0.0, 0.0, 0.02)];
+    vec![
+        ("sphere", ShapeDef::Sphere { radius: 0.02 }),
+        ("box", ShapeDef::Box { half_extents: Vec3::new(0.02, 0.015, 0.01) }),
+        ("cylinder", ShapeDef::Cylinder { radius: 0.015, half_height: 0.02 }),
+        ("cone", ShapeDef::Cone { radius: 0.02, half_height: 0.02 }),
+        ("capsule", ShapeDef::Capsule { radius: 0.01, half_height: 0.02 }),
+        ("ellipsoid", ShapeDef::Ellipsoid { radii: Vec3::new(0.02, 0.015, 0.01) }),
+        ("convex", ShapeDef::Convex { points: tetra }),
+    ]
+}
+
+/// A pair of shapes, `b` dropped tilted on to `a` lying on the floor, both a little apart in
+/// x so that they roll and slide off each other.
+fn pair_world(a: &mogbench::engine::ShapeDef, b: &mogbench::engine::ShapeDef) -> (std::sync::Arc<Model>, State) {
+    let mut builder = builder(false);
+    let m = material(&mut builder, "m", 0.6, 0.1);
+    ground(&mut builder, m);
+    dynamic(&mut builder, "a", a.clone(), m, Vec3::new(0.0, 0.0, 0.025), Quat::from_rotation_x(0.3));
+    dynamic(&mut builder, "b", b.clone(), m, Vec3::new(0.008, 0.004, 0.075), Quat::from_rotation_y(0.7) * Quat::from_rotation_z(0.4));
+    let model = model(builder);
+    let state = State::new(&model);
+    (model, state)
+}
+
+/// The contract every sweep's determinism rests on: a world's result does not depend on
+/// what its workspace stepped before (a scratch buffer that carries a contact normal from
+/// one pair to the next, as parry's manifold generators read theirs, breaks it).
+#[test]
+fn a_world_stepped_on_a_used_workspace_ends_bit_identical_to_one_on_a_fresh_workspace() {
+    use mogbench::engine::{step, Workspace};
+    let shapes = every_shape();
+    let mut shared = Workspace::new();
+    let mut pairs = 0;
+    // the pairs in one order on one workspace, then in reverse on it, then each alone
+    let mut order: Vec<(usize, usize)> = (0..shapes.len()).flat_map(|i| (0..shapes.len()).map(move |j| (i, j))).collect();
+    let mut on_shared = std::collections::BTreeMap::new();
+    for pass in 0..2 {
+        for &(i, j) in &order {
+            let (model, mut state) = pair_world(&shapes[i].1, &shapes[j].1);
+            for _ in 0..250 {
+                step(&model, &mut state, &mut shared);
+            }
+            let h = hash(std::slice::from_ref(&state));
+            if let Some(first) = on_shared.insert((i, j), h) {
+                assert_eq!(first, h, "{} on {}: the second pass on the used workspace differs", shapes[j].0, shapes[i].0);
+            }
+        }
+        if pass == 0 {
+            order.reverse();
+        }
+    }
+    for (&(i, j), &h) in &on_shared {
+        let (model, mut state) = pair_world(&shapes[i].1, &shapes[j].1);
+        let mut fresh = Workspace::new();
+        for _ in 0..250 {
+            step(&model, &mut state, &mut fresh);
+        }
+        assert_eq!(hash(std::slice::from_ref(&state)), h, "{} on {}: a fresh workspace and a used one differ", shapes[j].0, shapes[i].0);
+        assert!(state.status.is_running(), "{} on {}: {}", shapes[j].0, shapes[i].0, state.status);
+        pairs += 1;
+    }
+    assert_eq!(pairs, shapes.len() * shapes.len());
 }

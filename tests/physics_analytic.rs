@@ -205,3 +205,81 @@ fn nothing_tunnels_through_a_thin_wall_at_two_metres_per_second() {
         assert!(x < 0.095, "body {i} went through the wall: x = {x}");
     }
 }
+
+/// A free box 100 x 40 x 20 mm in zero gravity, spun nearly about its intermediate (y) axis.
+fn spinning_box(w0: Vec3) -> (mogbench::engine::World, u32) {
+    let mut b = mogbench::engine::ModelBuilder::new(mogbench::engine::Settings { gravity: Vec3::ZERO, sleeping: false, ..Default::default() });
+    let m = material(&mut b, "m", 0.5, 0.0);
+    let body = dynamic(&mut b, "box", ShapeDef::Box { half_extents: Vec3::new(0.05, 0.02, 0.01) }, m, Vec3::ZERO, Quat::IDENTITY);
+    let mut w = world(b);
+    w.state.set_body_velocity(&w.model, body, Vec3::ZERO, w0);
+    (w, body)
+}
+
+fn momentum_and_energy(w: &mogbench::engine::World, body: u32) -> (Vec3, f32) {
+    let i = body as usize;
+    let r = mogbench::engine::Mat3::from_quat(w.state.body_rotation[i]);
+    let inertia = r * w.model.body_inertia[i] * r.transpose();
+    let omega = w.state.body_angular_velocity[i];
+    let l = inertia * omega;
+    (l, 0.5 * omega.dot(l))
+}
+
+#[test]
+fn a_free_box_spinning_near_its_intermediate_axis_keeps_its_angular_momentum_and_energy() {
+    let (mut w, body) = spinning_box(Vec3::new(0.05, 5.0, 0.05));
+    let (l0, e0) = momentum_and_energy(&w, body);
+    let (mut worst_l, mut worst_e) = (0.0f32, 0.0f32);
+    for _ in 0..steps_for(2.0) {
+        w.step();
+        let (l, e) = momentum_and_energy(&w, body);
+        worst_l = worst_l.max((l - l0).length() / l0.length());
+        worst_e = worst_e.max((e - e0).abs() / e0);
+    }
+    println!("over 2 s: |dL|/|L| at most {:.3} %, |dE|/E at most {:.3} %", 100.0 * worst_l, 100.0 * worst_e);
+    assert!(worst_l < 0.01, "|dL|/|L| reached {worst_l}");
+    assert!(worst_e < 0.01, "|dE|/E reached {worst_e}");
+}
+
+/// Euler's equations for a free body, I dw/dt = -w x I w in the body frame, by RK4 at 10 us:
+/// the reference the step is checked against.
+fn euler_rk4(inertia: Vec3, w0: Vec3, seconds: f32, mut each: impl FnMut(f32, Vec3)) {
+    let rate = |w: Vec3| -w.cross(inertia * w) / inertia;
+    let h = 1e-5f32;
+    let mut w = w0;
+    for k in 0..(seconds / h) as usize {
+        let (a, b) = (rate(w), rate(w + 0.5 * h * rate(w)));
+        let c = rate(w + 0.5 * h * b);
+        let d = rate(w + h * c);
+        w += h / 6.0 * (a + 2.0 * b + 2.0 * c + d);
+        each((k + 1) as f32 * h, w);
+    }
+}
+
+#[test]
+fn a_box_spun_about_its_intermediate_axis_flips_at_the_period_of_eulers_equations() {
+    // the tennis-racket effect: spin about y, nudged, reverses every half period
+    let w0 = Vec3::new(0.05, 6.0, 0.05);
+    let (mut w, body) = spinning_box(w0);
+    let i = body as usize;
+    let inertia = Vec3::new(w.model.body_inertia[i].x_axis.x, w.model.body_inertia[i].y_axis.y, w.model.body_inertia[i].z_axis.z);
+    let seconds = 8.0;
+    // times at which the body-frame y spin changes sign
+    let flips = |samples: &[(f32, f32)]| samples.windows(2).filter(|p| p[0].1.signum() != p[1].1.signum()).map(|p| p[1].0).collect::<Vec<f32>>();
+    let mut reference = Vec::new();
+    euler_rk4(inertia, w0, seconds, |t, w| reference.push((t, w.y)));
+    let mut simulated = Vec::new();
+    for _ in 0..steps_for(seconds) {
+        w.step();
+        let r = mogbench::engine::Mat3::from_quat(w.state.body_rotation[i]);
+        simulated.push((w.state.time as f32, (r.transpose() * w.state.body_angular_velocity[i]).y));
+    }
+    let (expected, got) = (flips(&reference), flips(&simulated));
+    println!("flips of the y spin: Euler's equations {expected:?}, simulated {got:?}");
+    assert!(expected.len() >= 2, "the reference flips at least twice in {seconds} s: {expected:?}");
+    assert!(got.len() >= 2, "the box flips: {got:?}");
+    let period = |f: &[f32]| f[1] - f[0];
+    let (p_ref, p_sim) = (period(&expected), period(&got));
+    assert!((p_sim - p_ref).abs() < 0.1 * p_ref, "flip period {p_sim:.3} s against {p_ref:.3} s");
+    assert!((got[0] - expected[0]).abs() < 0.1 * p_ref, "first flip at {:.3} s against {:.3} s", got[0], expected[0]);
+}

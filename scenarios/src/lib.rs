@@ -4,6 +4,7 @@
 pub mod bench_scenes;
 pub mod camera;
 pub mod error;
+pub mod fuzz_piles;
 pub mod hands;
 pub mod metrics;
 pub mod objects;

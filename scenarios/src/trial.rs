@@ -100,11 +100,26 @@ pub enum TrialStatus {
     Infeasible,
     /// the cell cannot be run with this hand (e.g. a surface-only strategy on a pile)
     Skipped,
+    /// the strategy asked the hand or arm for what it cannot do (an opening out of range, a
+    /// spread the hand does not have): the robot failing, counted in the metrics like
+    /// `infeasible`; the hand's message is in `message`
+    HandError,
+    /// the trial's scene or model could not be built (`message` says why): nothing ran
+    SetupFailed,
 }
 
 impl TrialStatus {
-    pub const ALL: [TrialStatus; 6] =
-        [TrialStatus::Ok, TrialStatus::RoundLimit, TrialStatus::Diverged, TrialStatus::ObjectsLost, TrialStatus::Infeasible, TrialStatus::Skipped];
+    pub const COUNT: usize = 8;
+    pub const ALL: [TrialStatus; TrialStatus::COUNT] = [
+        TrialStatus::Ok,
+        TrialStatus::RoundLimit,
+        TrialStatus::Diverged,
+        TrialStatus::ObjectsLost,
+        TrialStatus::Infeasible,
+        TrialStatus::Skipped,
+        TrialStatus::HandError,
+        TrialStatus::SetupFailed,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             TrialStatus::Ok => "ok",
@@ -113,7 +128,40 @@ impl TrialStatus {
             TrialStatus::ObjectsLost => "objects_lost",
             TrialStatus::Infeasible => "infeasible",
             TrialStatus::Skipped => "skipped",
+            TrialStatus::HandError => "hand_error",
+            TrialStatus::SetupFailed => "setup_failed",
         }
+    }
+    pub fn from_name(name: &str) -> Option<TrialStatus> {
+        TrialStatus::ALL.into_iter().find(|s| s.name() == name)
+    }
+    /// position in `ALL`
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Trials per status, in `TrialStatus::ALL` order.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct StatusCounts(pub [u64; TrialStatus::COUNT]);
+
+impl StatusCounts {
+    pub fn add(&mut self, status: TrialStatus) {
+        self.0[status.index()] += 1;
+    }
+    pub fn get(&self, status: TrialStatus) -> u64 {
+        self.0[status.index()]
+    }
+    pub fn total(&self) -> u64 {
+        self.0.iter().sum()
+    }
+    /// the statuses met, with their counts, in `ALL` order
+    pub fn nonzero(&self) -> impl Iterator<Item = (TrialStatus, u64)> + '_ {
+        TrialStatus::ALL.into_iter().zip(self.0).filter(|(_, n)| *n > 0)
+    }
+    /// "59 ok, 1 round_limit"
+    pub fn text(&self) -> String {
+        self.nonzero().map(|(s, n)| format!("{n} {s}")).collect::<Vec<_>>().join(", ")
     }
 }
 
@@ -181,6 +229,9 @@ pub struct TrialRecord {
     /// the strategy's feasibility answer for the first round (AR)
     pub feasible: bool,
     pub status: TrialStatus,
+    /// why a trial ended early (`hand_error`, `setup_failed`, `diverged`): the hand's, the
+    /// setup's or the engine's message; empty otherwise
+    pub message: String,
     pub sim_steps: u64,
     /// wall time of the trial [s]; the only field that is not deterministic
     pub wall_seconds: f64,
@@ -209,6 +260,7 @@ impl TrialRecord {
             lost: 0,
             feasible: false,
             status,
+            message: String::new(),
             sim_steps: 0,
             wall_seconds: 0.0,
             round_records: Vec::new(),

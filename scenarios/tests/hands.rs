@@ -387,25 +387,33 @@ fn softhand_fingers_stop_where_they_touch_and_hold_a_cylinder() {
     let (t_close, grip) = sim.close_until_done(3.0);
     assert_eq!(grip, Grip::Stalled, "the hand stops on the cylinder");
 
-    // fingers that touch stop with their springs deflected; others close on to their rest
-    let mut deflected = Vec::new();
-    let mut closed = Vec::new();
-    for j in &sim.hand.joints {
-        let (q, _, effort) = sim.joint(&j.name);
-        let rest = sim.state.joint_spring_rest[j.id as usize];
-        if rest - q > 0.1 {
-            assert!(effort > 0.0, "{} deflected by {} rad with effort {effort}", j.name, rest - q);
-            deflected.push(j.name.clone());
-        } else if (rest - q).abs() < 0.05 && rest > 0.5 {
-            closed.push(j.name.clone());
-        }
-    }
-    println!("closed in {t_close:.3} s; deflected: {deflected:?}; at rest angle: {closed:?}");
-    assert!(deflected.len() >= 3, "deflected joints: {deflected:?}");
-    assert!(!closed.is_empty(), "some joints close all the way: {closed:?}");
+    // a finger that touches stops with its springs deflected and pressing; a finger that
+    // touches nothing closes on to its rest angles
     let touching: Vec<&str> =
         sim.hand.links.iter().enumerate().filter(|(k, _)| sim.hand.link_force(&sim.model, &sim.state, *k) > 0.5).map(|(_, l)| l.name.as_str()).collect();
-    assert!(touching.len() >= 3, "links touching the cylinder: {touching:?}");
+    let mut wrapping = Vec::new();
+    for finger in ["index", "middle", "ring", "little", "thumb"] {
+        let joints: Vec<(String, f32, f32)> = sim
+            .hand
+            .joints
+            .iter()
+            .filter(|j| j.name.starts_with(finger) && !j.name.ends_with("abduction"))
+            .map(|j| {
+                let (q, _, effort) = sim.joint(&j.name);
+                (j.name.clone(), sim.state.joint_spring_rest[j.id as usize] - q, effort)
+            })
+            .collect();
+        let touches = touching.iter().any(|l| l.starts_with(finger));
+        println!("{finger}: touches {touches}, (joint, rest - q, effort) {joints:?}");
+        if touches {
+            assert!(joints.iter().any(|(_, d, e)| *d > 0.05 && *e > 0.0), "{finger} touches the cylinder but no joint of it is held back: {joints:?}");
+            wrapping.push(finger);
+        } else {
+            assert!(joints.iter().all(|(_, d, _)| d.abs() < 0.05), "{finger} touches nothing but stops short of its rest: {joints:?}");
+        }
+    }
+    println!("closed in {t_close:.3} s; links touching: {touching:?}");
+    assert!(wrapping.len() >= 3 && wrapping.contains(&"thumb"), "the thumb and at least two fingers wrap the cylinder: {wrapping:?}");
 
     // lift 0.1 m and hold 3 s
     sim.move_by(Vec3::new(0.0, 0.0, 0.1));

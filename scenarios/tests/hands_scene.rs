@@ -24,8 +24,15 @@ fn lifts(scene: &str, seconds: &str, object: &str, z0: f32, lift: f32) -> PathBu
     let z = t.where_f32("body", object, "z");
     let end = *z.last().unwrap();
     assert!(end > z0 + lift - 0.01 && end < z0 + lift + 0.06, "{scene}: {object} ends at z = {end}, lifted from {z0} by {lift}");
+    // at rest in the hand: over the last 0.4 s (the trajectory's last 20 samples, one every
+    // 10 steps) it neither slips nor moves faster than 1 mm/s on average; a single sample
+    // would judge the contact jitter of the moment instead
     let vz = t.where_f32("body", object, "vz");
-    assert!(vz.last().unwrap().abs() < 1e-3, "{scene}: {object} still moving at {} m/s", vz.last().unwrap());
+    let last = &vz[vz.len().saturating_sub(20)..];
+    let rms = (last.iter().map(|v| v * v).sum::<f32>() / last.len() as f32).sqrt();
+    assert!(rms < 1e-3, "{scene}: {object} still moving, {rms} m/s rms over the last 0.4 s: {last:?}");
+    let slip = z[z.len().saturating_sub(20)..].iter().fold((f32::MAX, f32::MIN), |(lo, hi), &z| (lo.min(z), hi.max(z)));
+    assert!(slip.1 - slip.0 < 5e-4, "{scene}: {object} slips {} m over the last 0.4 s", slip.1 - slip.0);
     // hand links are in the trajectory as hand/<link>
     assert!(t.str("body").iter().any(|b| b == "hand/palm"), "{scene}: no hand/palm in the trajectory");
     out

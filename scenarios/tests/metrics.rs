@@ -54,6 +54,7 @@ fn trial(cell: &CellKey, i: u32, rounds: Vec<RoundRecord>, success: bool, feasib
         lost: 0,
         feasible,
         status,
+        message: String::new(),
         sim_steps: 0,
         wall_seconds: 0.0,
         round_records: rounds,

@@ -66,7 +66,9 @@ fn the_top_of_a_pile_is_found() {
     // sphere piles settle into one layer; cylinders stack like the cubes
     for object in ["cube_m_s", "sphere_m_s", "cylin_m_s"] {
         let (mut top, mut top_ok, mut visible, mut visible_found, mut seen, mut seen_ok) = (0, 0, 0, 0, 0, 0);
-        for seed in 0..10 {
+        // 30 piles: with 10, one unlucky set of cylinder piles put the top-layer share at
+        // 81 % where 30 give 93 %
+        for seed in 0..30 {
             let s = scene(object, Scenario::Pile, seed);
             let (obs, image) = look(&s, seed);
             let t = truth(&s);

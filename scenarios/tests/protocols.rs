@@ -233,3 +233,40 @@ fn a_users_planner_plans_every_round_and_is_recorded() {
     let r = run(&none, &spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0));
     assert_eq!((r.strategy.as_str(), r.status), ("nothing", TrialStatus::Infeasible));
 }
+
+/// A strategy that asks the hand for what it cannot do (an opening of 0.5 m) is the robot
+/// failing: status `hand_error` with the hand's message, counted in the metrics like
+/// `infeasible` (N keeps the trial, OSR takes the failure); it is not a divergence.
+#[test]
+fn an_impossible_hand_command_is_a_hand_error_that_counts_as_a_failure() {
+    use scenarios::metrics::{cell_metrics, counts};
+    use scenarios::strategies::{GraspPlan, HandEnvelope, Observation, SinglePick, Strategy};
+
+    /// the single pick's plan, opened to half a metre
+    struct TooWide;
+    impl Strategy for TooWide {
+        fn name(&self) -> &'static str {
+            "too_wide"
+        }
+        fn unsuitable(&self, _hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
+            None
+        }
+        fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
+            SinglePick.plan(observation, hand, p).map(|plan| GraspPlan { opening: 0.5, preshape: 5.0, ..plan })
+        }
+    }
+    let ctx = TrialContext::new().with_planner(TooWide);
+    for hand in ["robotiq_2f85", "barrett_bh8", "softhand2"] {
+        let mut records = Vec::new();
+        for trial in 0..2 {
+            let r = run(&ctx, &sparse_pick(hand, trial, &[]));
+            assert_eq!(r.status, TrialStatus::HandError, "{hand}: {r:?}");
+            assert!(!r.message.is_empty() && r.message.contains(hand), "{hand}: the hand's message: {}", r.message);
+            assert!(counts(&r) && !r.success && r.q == 0, "{hand}: {r:?}");
+            records.push(r);
+        }
+        let m = cell_metrics(&records, None);
+        assert_eq!((m.n_total, m.excluded), (2, 0), "{hand}: both trials count");
+        assert_eq!(m.osr.value, 0.0, "{hand}");
+    }
+}

@@ -293,3 +293,45 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
     assert_eq!(checked, plan.cells.len());
     assert!(checked > 20, "{checked} cells");
 }
+
+/// `mog report` warns for every cell that leaves more than 1 % of its trials out of the
+/// metrics, and for no other: the fake runner's OPO trials diverge now and then.
+#[test]
+fn the_report_warns_of_cells_with_more_than_one_percent_of_trials_left_out() {
+    use scenarios::sweep::fake::FakeRunner;
+    let text = r#"
+name = "warn"
+seed = 5
+trials = 60
+calibrate = false
+hands = ["robotiq_2f85", "barrett_bh8"]
+objects = ["cube_m_s", "sphere_m_s", "cylin_m_s"]
+scenarios = ["pile", "surface"]
+[[protocol]]
+kind = "opo"
+targets = [1, 2]
+"#;
+    let sweep = scenarios::sweep::Sweep::from_toml("warn.toml", text).unwrap();
+    let out = scratch("warn");
+    run_sweep(&sweep, &FakeRunner::new("fake", std::time::Duration::ZERO), &options(&out, 2), &mut NoProgress).unwrap();
+    let trials = read_table(&out, "trials");
+    let (ids, statuses) = (trials.column("trial_id"), trials.column("status"));
+    // diverged trials per cell, from the table itself
+    let mut per_cell = std::collections::BTreeMap::<u64, u32>::new();
+    for (id, status) in ids.iter().zip(&statuses) {
+        let cell = id.parse::<u64>().unwrap() / sweep::TRIAL_ID_STRIDE;
+        *per_cell.entry(cell).or_default() += (*status == "diverged") as u32;
+    }
+    let flagged = per_cell.values().filter(|&&n| n as f64 > 0.01 * 60.0).count();
+    let quiet = per_cell.values().filter(|&&n| n == 0).count();
+    assert!(flagged > 0 && quiet > 0, "the fake's divergences give both kinds of cell: {per_cell:?}");
+
+    let summary = scenarios::report::summarise(&out).unwrap();
+    let warnings = scenarios::report::warnings(&summary);
+    assert_eq!(warnings.len(), flagged, "{warnings:#?}");
+    for w in &warnings {
+        assert!(w.contains(" of 60 trials left out of the metrics") && w.contains("diverged"), "{w}");
+    }
+    let report = scenarios::report::report(&out).unwrap();
+    assert!(report.contains("**Warnings**") && warnings.iter().all(|w| report.contains(w.as_str())), "{report}");
+}

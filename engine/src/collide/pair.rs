@@ -69,7 +69,7 @@ pub struct Placed<'a> {
     pub rotation: Quat,
 }
 
-/// Reusable scratch for parry's generators.
+/// Reusable scratch for parry's generators: only its allocation is reused, never its contents.
 #[derive(Default)]
 pub struct PairScratch {
     manifold: ContactManifold<(), ()>,
@@ -242,8 +242,13 @@ fn with_parry(a: Placed, b: Placed, prediction: f32, scratch: &mut PairScratch, 
     let pose_a: Pose = a.shape.parry_pose(a.position, a.rotation);
     let pose_b: Pose = b.shape.parry_pose(b.position, b.rotation);
     let pos12 = pose_a.inv_mul(&pose_b);
+    // parry seeds its search with the normal the manifold holds from the last call; left from
+    // another pair, or another world stepped on this workspace, it would make the contact
+    // depend on what was collided before, so every pair starts from none
     let manifold = &mut scratch.manifold;
     manifold.clear();
+    manifold.local_n1 = Default::default();
+    manifold.local_n2 = Default::default();
     let dispatcher = DefaultQueryDispatcher;
     if PersistentQueryDispatcher::<(), ()>::contact_manifold_convex_convex(&dispatcher, &pos12, sa.as_ref(), sb.as_ref(), None, None, prediction, manifold)
         .is_err()

@@ -1,7 +1,7 @@
 //! Integration stages over the hot body records: velocities from gravity, positions from
 //! velocities (symplectic Euler per sub-step), and the final write of poses into the state.
 
-use glam::{Quat, Vec3};
+use glam::{Mat3, Quat, Vec3};
 
 use crate::state::{BodyState, State};
 
@@ -13,6 +13,39 @@ pub fn integrate_velocities(bodies: &mut [BodyState], gravity: Vec3, h: f32) {
             b.v += dv;
         }
     }
+}
+
+/// The angular velocity after one step of torque-free rotation, implicit in the gyroscopic
+/// term: Euler's equation in the body frame, I dw/dt + w x I w = 0, taken backward over the
+/// step h,
+///
+/// ```text
+/// f(w') = I (w' - w) + h w' x I w' = 0,
+/// ```
+///
+/// solved by one Newton step from w' = w. The Jacobian of f there is
+/// J = I + h (skew(w) I - skew(I w)), so w' = w - J^-1 h (w x I w). An explicit step
+/// (w' = w - h I^-1 (w x I w)) adds energy to a body turning about its intermediate axis and
+/// lets thin bodies spinning fast run away; the implicit one loses a little instead, and
+/// keeps the angular momentum of a free body to within a fraction of a percent over seconds.
+/// Without the term at all, w stays fixed in the world while the inertia turns with the body,
+/// so neither the momentum nor the energy is kept. Done once per step, before the sub-steps;
+/// `rotation` is the body frame in the world, `inertia` the body-frame inertia tensor.
+pub fn gyroscopic(rotation: Mat3, inertia: Mat3, w: Vec3, h: f32) -> Vec3 {
+    let w_body = rotation.transpose() * w;
+    let iw = inertia * w_body;
+    let f = h * w_body.cross(iw);
+    let jacobian = inertia + h * (skew(w_body) * inertia - skew(iw));
+    let det = jacobian.determinant();
+    if !(det.abs() > f32::MIN_POSITIVE) {
+        return w;
+    }
+    rotation * (w_body - jacobian.inverse() * f)
+}
+
+/// The matrix of v x (the cross product with v, from the left).
+fn skew(v: Vec3) -> Mat3 {
+    Mat3::from_cols(Vec3::new(0.0, v.z, -v.y), Vec3::new(-v.z, 0.0, v.x), Vec3::new(v.y, -v.x, 0.0))
 }
 
 /// Largest rotation one sub-step may take [rad]; beyond it the small-angle update of the

@@ -255,7 +255,8 @@ fn prepare_bodies(model: &Model, state: &State, ws: &mut Workspace) {
             BodyKind::Dynamic if awake => {
                 let r = Mat3::from_quat(state.body_rotation[i]);
                 let inv_i = r * model.body_inv_inertia[i] * r.transpose();
-                let record = BodyState::moving(state.body_velocity[i], state.body_angular_velocity[i], model.body_inv_mass[i], BodyState::MOTION_DYNAMIC);
+                let w = integrate::gyroscopic(r, model.body_inertia[i], state.body_angular_velocity[i], model.settings.dt);
+                let record = BodyState::moving(state.body_velocity[i], w, model.body_inv_mass[i], BodyState::MOTION_DYNAMIC);
                 (record, inv_i)
             }
             BodyKind::Kinematic if awake => {

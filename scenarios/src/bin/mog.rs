@@ -12,6 +12,8 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -19,8 +21,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use scenarios::protocols::ProtocolRunner;
 use scenarios::scene_file::{self, RunOptions, SceneError};
 use scenarios::sweep::fake::FakeRunner;
-use scenarios::sweep::{self, eta_text, names, presets, Eta, Progress, RunReport, Setting, Shard, Sweep, SweepError, TrialRunner};
-use scenarios::trial::{TrialRecord, TrialStatus};
+use scenarios::sweep::{self, eta_text, names, presets, Eta, Progress, RunReport, Setting, Shard, StopFlag, Sweep, SweepError, TrialRunner};
+use scenarios::trial::{StatusCounts, TrialRecord};
+use signal_hook::consts::{SIGINT, SIGTERM};
 
 #[derive(Parser)]
 #[command(name = "mog", version, about = "mogbench: multi-object grasping benchmarks on a batch rigid-body engine")]
@@ -128,6 +131,12 @@ fn parse_shard(s: &str) -> Result<Shard, String> {
 }
 
 fn main() -> ExitCode {
+    // a closed pipe (`mog list objects | head -3`) ends the process quietly, as it does any
+    // Unix filter, instead of a panic on the next write
+    // SAFETY: called first thing, before any thread is started; SIG_DFL is a valid disposition
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(SceneCommand::Run(args)) => scene_run(args).map_err(|e| (e.exit_code(), e.to_string())),
@@ -172,7 +181,21 @@ fn run(args: RunArgs) -> Result<u8, SweepError> {
         force: args.force,
         part_trials: args.part_trials,
         part_seconds: args.part_seconds,
+        stop: StopFlag::default(),
     };
+    // SIGINT and SIGTERM (what Slurm and Kubernetes send before they kill a job): stop claiming
+    // trials, finish and write the ones in progress, say how to resume; a second signal ends
+    // the process at once (the unfinished part is left for --resume to clear)
+    let signalled = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        // in this order: the shutdown looks at the flag before the first signal raises it
+        let registered = signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, signalled.clone())
+            .and_then(|_| signal_hook::flag::register(signal, signalled.clone()))
+            .and_then(|_| signal_hook::flag::register_usize(signal, options.stop.0.clone(), signal as usize));
+        if let Err(e) = registered {
+            eprintln!("warning: cannot handle signal {signal}: {e}; an interrupted run is resumed with --resume");
+        }
+    }
     let fancy = !args.quiet && std::io::stderr().is_terminal();
     let mut progress = Bar::new(fancy, Duration::from_secs_f64(args.progress_seconds.max(0.0)));
 
@@ -185,7 +208,54 @@ fn run(args: RunArgs) -> Result<u8, SweepError> {
         run_with(&sweep, &ProtocolRunner::new(), &options, &mut progress)?
     };
     print_report(&sweep, &options, &report);
-    Ok(0)
+    match report.stopped {
+        Some(signal) => {
+            eprintln!(
+                "mog run: stopped by {}: kept {} finished trials of this shard's {}; to run the rest: {}",
+                signal_name(signal),
+                report.already_done + report.ran,
+                report.shard_trials,
+                resume_command(&args)
+            );
+            Ok((128 + signal.min(127)) as u8)
+        }
+        None => Ok(0),
+    }
+}
+
+fn signal_name(signal: usize) -> String {
+    match signal as i32 {
+        SIGINT => "SIGINT".into(),
+        SIGTERM => "SIGTERM".into(),
+        n => format!("signal {n}"),
+    }
+}
+
+/// The command that finishes an interrupted run: the same sweep, directory and shard, with
+/// --resume.
+fn resume_command(args: &RunArgs) -> String {
+    let quote = |s: &str| {
+        if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-=+:,".contains(c)) {
+            s.to_string()
+        } else {
+            format!("'{}'", s.replace('\'', "'\\''"))
+        }
+    };
+    let mut words = vec!["mog".to_string(), "run".to_string()];
+    match (&args.sweep, &args.preset) {
+        (Some(path), _) => words.push(quote(&path.display().to_string())),
+        (None, Some(name)) => words.extend(["--preset".to_string(), quote(name)]),
+        (None, None) => {}
+    }
+    words.extend(["--out".to_string(), quote(&args.out.display().to_string())]);
+    if let Some(shard) = args.shard {
+        words.extend(["--shard".to_string(), shard.to_string()]);
+    }
+    if let Some(n) = args.threads {
+        words.extend(["--threads".to_string(), n.to_string()]);
+    }
+    words.push("--resume".to_string());
+    words.join(" ")
 }
 
 fn run_with<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &sweep::RunOptions, progress: &mut Bar) -> Result<RunReport, SweepError> {
@@ -206,7 +276,7 @@ fn print_report(sweep: &Sweep, options: &sweep::RunOptions, r: &RunReport) {
         let shown = if cells.len() > 3 { format!("{}, ... ({} cells)", cells[..3].join(", "), cells.len()) } else { cells.join(", ") };
         eprintln!("skipped {shown}: {reason}");
     }
-    let statuses: Vec<String> = TrialStatus::ALL.iter().zip(r.statuses).filter(|(_, n)| *n > 0).map(|(s, n)| format!("{n} {s}")).collect();
+    let statuses = r.statuses.text();
     println!(
         "sweep '{}' ({}), shard {}: ran {} trials in {:.2} s ({:.1} trials/s){}; {}",
         sweep.name,
@@ -216,7 +286,7 @@ fn print_report(sweep: &Sweep, options: &sweep::RunOptions, r: &RunReport) {
         r.wall.as_secs_f64(),
         r.trials_per_second(),
         if r.already_done > 0 { format!(", {} already done", r.already_done) } else { String::new() },
-        if statuses.is_empty() { "nothing to do".to_string() } else { statuses.join(", ") }
+        if statuses.is_empty() { "nothing to do".to_string() } else { statuses }
     );
     if let Some(kb) = peak_rss_kib() {
         println!("peak resident memory {:.1} MiB", kb as f64 / 1024.0);
@@ -243,7 +313,7 @@ struct Bar {
     total: u64,
     done: u64,
     ran: u64,
-    statuses: [u64; 6],
+    statuses: StatusCounts,
     /// the time left by protocol (`sweep::eta`); the overall rate would be far too optimistic
     eta: Option<Eta>,
 }
@@ -257,7 +327,7 @@ impl Bar {
             bar.set_style(style.progress_chars("=> "));
             bar
         });
-        Bar { bar, every, started: Instant::now(), last_line: Instant::now(), total: 0, done: 0, ran: 0, statuses: [0; 6], eta: None }
+        Bar { bar, every, started: Instant::now(), last_line: Instant::now(), total: 0, done: 0, ran: 0, statuses: StatusCounts::default(), eta: None }
     }
 
     fn eta(&self) -> String {
@@ -265,7 +335,7 @@ impl Bar {
     }
 
     fn counts(&self) -> String {
-        TrialStatus::ALL.iter().zip(self.statuses).filter(|(_, n)| *n > 0).map(|(s, n)| format!("{s} {n}")).collect::<Vec<_>>().join(", ")
+        self.statuses.nonzero().map(|(s, n)| format!("{s} {n}")).collect::<Vec<_>>().join(", ")
     }
 
     fn line(&self) {
@@ -301,9 +371,7 @@ impl Progress for Bar {
     fn trial_done(&mut self, record: &TrialRecord) {
         self.done += 1;
         self.ran += 1;
-        if let Some(i) = TrialStatus::ALL.iter().position(|s| *s == record.status) {
-            self.statuses[i] += 1;
-        }
+        self.statuses.add(record.status);
         if let Some(eta) = &mut self.eta {
             eta.trial_done(record);
         }

@@ -57,7 +57,7 @@ use crate::trial::{CellKey, Protocol, RoundRecord, TrialRecord, TrialStatus};
 /// Whether a trial with this status counts towards its cell's metrics (see the top of this
 /// file).
 pub fn counts_status(status: TrialStatus) -> bool {
-    !matches!(status, TrialStatus::Skipped | TrialStatus::Diverged)
+    !matches!(status, TrialStatus::Skipped | TrialStatus::Diverged | TrialStatus::SetupFailed)
 }
 
 /// Whether a trial counts towards its cell's metrics.

@@ -51,7 +51,7 @@ table! {
         lost: u32 [""],
         /// the strategy's feasibility answer for the first round (AR)
         feasible: bool [""],
-        /// how the trial ended: `ok`, `round_limit`, `diverged`, `objects_lost`, `infeasible`, `skipped`
+        /// how the trial ended: `ok`, `round_limit`, `diverged` (the simulation blew up), `objects_lost`, `infeasible`, `skipped`, `hand_error` (the strategy asked the hand for what it cannot do: the robot failing, counted in the metrics), `setup_failed` (the scene or model could not be built)
         status: &'static str [""],
         /// simulation steps taken
         sim_steps: u64 [""],
@@ -67,6 +67,8 @@ table! {
         variant: u32 [""],
         /// the overridden settings of this trial, `name=value` joined by commas (empty when none)
         settings: String [""],
+        /// why the trial ended early (`hand_error`, `setup_failed`, `diverged`): the hand's, the setup's or the engine's message; empty otherwise
+        message: String [""],
     }
 }
 
@@ -115,7 +117,7 @@ table! {
 table! {
     /// One row per cell (protocol, hand, object, scenario, target, override variant): the
     /// metrics of SPEC section 3 with 95% intervals, mean phase times and status counts.
-    /// Metrics use the trials whose status is neither `diverged` nor `skipped` (`n_used`);
+    /// Metrics use the trials whose status is not `diverged`, `skipped` or `setup_failed` (`n_used`);
     /// NaN where a metric is undefined (no trials used, or no calibration cell to divide by).
     pub struct SummaryRow in "summary" {
         /// `opo`, `apt` or `pta`
@@ -136,7 +138,7 @@ table! {
         calibration: bool [""],
         /// trials in the cell, every status
         n_trials: u32 [""],
-        /// trials the metrics use (not diverged, not skipped)
+        /// trials the metrics use (not diverged, skipped or setup_failed)
         n_used: u32 [""],
         /// overall success rate N_success / N
         osr: f64 [""],
@@ -210,6 +212,10 @@ table! {
         n_infeasible: u32 [""],
         /// trials with status `skipped`
         n_skipped: u32 [""],
+        /// trials with status `hand_error`
+        n_hand_error: u32 [""],
+        /// trials with status `setup_failed`
+        n_setup_failed: u32 [""],
         /// why the cell was skipped (empty when it ran)
         skip_reason: String [""],
     }

@@ -167,6 +167,14 @@ impl TrialContext {
         Self::default()
     }
 
+    /// A context whose scene cache holds at most `capacity` settled scenes (the default
+    /// holds `scenes::SCENE_CACHE_CAPACITY`); evicted scenes are settled again, to the same
+    /// bits, when asked for.
+    pub fn with_scene_cache(mut self, capacity: usize) -> Self {
+        self.scenes = SceneCache::with_capacity(capacity);
+        self
+    }
+
     /// Runs every round of its trials with a user's planner instead of the built-in
     /// strategies (which the sweep's `strategy` setting chooses among); records name it.
     pub fn with_planner(mut self, planner: impl Strategy + 'static) -> Self {
@@ -223,8 +231,8 @@ impl TrialContext {
         let (hand, scene, model) = match setup {
             Ok(parts) => parts,
             Err(e) => {
-                record.status = TrialStatus::Infeasible;
-                record.strategy = format!("setup failed: {}", e.0);
+                record.status = TrialStatus::SetupFailed;
+                record.message = e.0;
                 record.wall_seconds = clock.elapsed().as_secs_f64();
                 return (record, PhaseTimes::default());
             }
@@ -241,14 +249,16 @@ impl TrialContext {
         record.status = match outcome {
             Ok(status) => status,
             Err(Interrupt::Diverged(why)) => {
-                if std::env::var_os("MOG_DEBUG").is_some() {
-                    let body = match world.state.status {
-                        engine::Status::Diverged { body, .. } => world.model().body_name.get(body as usize).map_or("?", |n| n.as_str()),
-                        engine::Status::Running => "-",
-                    };
-                    eprintln!("trial {}: {why} (body {body}) in {:?} at t = {:.3} s", spec.trial_id, world.phase, world.time());
-                }
+                let body = match world.state.status {
+                    engine::Status::Diverged { body, .. } => world.model().body_name.get(body as usize).map_or("?", |n| n.as_str()),
+                    engine::Status::Running => "-",
+                };
+                record.message = format!("{why} (body {body}) in {} at t = {:.3} s", world.phase.name(), world.time());
                 TrialStatus::Diverged
+            }
+            Err(Interrupt::HandError(why)) => {
+                record.message = format!("{why} (in {} at t = {:.3} s)", world.phase.name(), world.time());
+                TrialStatus::HandError
             }
             Err(Interrupt::OutOfTime) => {
                 // the state is sound: say what the bins hold when the time ran out

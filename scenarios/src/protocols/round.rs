@@ -87,9 +87,9 @@ pub fn opo_round(
 
     // approach: over the grasp, open, descend
     if env.spreads {
-        world.hand.set_spread(plan.spread).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.set_spread(plan.spread)?;
     }
-    world.hand.open(opening_for(env, plan, 1.0)).map_err(|e| Interrupt::Diverged(e.0))?;
+    world.hand.open(opening_for(env, plan, 1.0))?;
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
     world.move_tcp(target, yaw)?;
@@ -98,9 +98,9 @@ pub fn opo_round(
     // grasp (and re-grasp)
     world.phase = Phase::Grasp;
     if plan.stepping {
-        world.hand.step_close(SteppingRoutine::default(), rng.next_u64()).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.step_close(SteppingRoutine::default(), rng.next_u64())?;
     } else {
-        world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.close(Some(plan.force))?;
     }
     let mut at = target;
     if plan.drag != 0.0 {
@@ -112,9 +112,9 @@ pub fn opo_round(
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     if plan.regrasp {
         // open slightly and close again: loose extras fall away
-        world.hand.open(opening_for(env, plan, REGRASP_OPENING)).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.open(opening_for(env, plan, REGRASP_OPENING))?;
         world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-        world.hand.close(Some(plan.force)).map_err(|e| Interrupt::Diverged(e.0))?;
+        world.hand.close(Some(plan.force))?;
         world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     }
     let t2 = world.time();
@@ -158,7 +158,7 @@ pub fn opo_round(
 
 /// Pushes with the closed hand, from its current pose; ends clear above the last push.
 fn push_moves(world: &mut TrialWorld, env: &HandEnvelope, pushes: &[Push]) -> Result<(), Interrupt> {
-    world.hand.close(None).map_err(|e| Interrupt::Diverged(e.0))?;
+    world.hand.close(None)?;
     let above = |p: Vec3| p + Vec3::new(0.0, 0.0, APPROACH_CLEARANCE + 0.02);
     for (i, push) in pushes.iter().enumerate() {
         let yaw = push.yaw - env.closing_yaw;

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use engine::{BodyId, Model, ModelBuilder, Quat, State, Vec3, Workspace};
 
-use crate::hands::{Grip, HandBodies, HandController, HandParams, HandStatus};
+use crate::hands::{Grip, HandBodies, HandController, HandError, HandParams, HandStatus};
 use crate::scenes::{Layout, SceneBodies, SettledScene};
 
 /// The collision group of the hand's links.
@@ -40,6 +40,12 @@ impl TrialModel {
 pub fn home_pose(layout: &Layout) -> (Vec3, Quat) {
     let c = layout.source.centre;
     (Vec3::new(c.x, c.y, layout.source.wall_height + 0.15), Quat::IDENTITY)
+}
+
+impl From<HandError> for Interrupt {
+    fn from(e: HandError) -> Interrupt {
+        Interrupt::HandError(e.0)
+    }
 }
 
 /// The protocol phases, for the wall-time profile of a trial.
@@ -75,7 +81,11 @@ pub struct PhaseTimes {
 /// Why a protocol stopped early.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Interrupt {
+    /// the simulation blew up (the engine's reason)
     Diverged(String),
+    /// the strategy asked the hand or arm for what it cannot do: the robot failing, not the
+    /// simulation
+    HandError(String),
     /// the trial's simulated-time budget ran out
     OutOfTime,
 }
@@ -188,7 +198,7 @@ impl<'a> TrialWorld<'a> {
             let arm = self.shared.hand.params.arm_limits();
             engine::motion::MotionLimits { speed: speed.min(arm.speed), ..arm }
         });
-        let (start, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), limits, now).map_err(|e| Interrupt::Diverged(e.0))?;
+        let (start, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), limits, now)?;
         self.run_until(end as f64)?;
         Ok((start as f64, end as f64))
     }

@@ -24,7 +24,7 @@ use crate::metrics::{counts_status, CellAccumulator, CellMetrics, Estimate, Mome
 use crate::output::{SummaryRow, TableWriter};
 use crate::sweep::dataset::{self, Manifest};
 use crate::sweep::{file_metadata, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
-use crate::trial::{Protocol, TrialStatus};
+use crate::trial::{Protocol, StatusCounts, TrialStatus};
 
 /// Per-cell accumulator over the trials of the cell.
 #[derive(Clone, Debug, Default)]
@@ -35,7 +35,7 @@ struct CellAcc {
     phases: [Moments; 4],
     returned: u64,
     lost: u64,
-    statuses: [u32; 6],
+    statuses: StatusCounts,
 }
 
 /// The summary of one cell: its metrics and what the table adds.
@@ -50,8 +50,7 @@ pub struct CellSummary {
     pub times: [f64; 6],
     pub returned: u64,
     pub lost: u64,
-    /// per status, in `TrialStatus::ALL` order
-    pub statuses: [u32; 6],
+    pub statuses: StatusCounts,
 }
 
 /// A results directory, summarised.
@@ -167,8 +166,8 @@ fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, Swe
                 .ok_or_else(|| bad(&format!("trial {id} is not a trial of the sweep in this directory")))?;
             let a = &mut accs[(id / TRIAL_ID_STRIDE) as usize];
             a.n_trials += 1;
-            let s = TrialStatus::ALL.iter().position(|s| s.name() == status.value(i)).ok_or_else(|| bad(&format!("unknown status '{}'", status.value(i))))?;
-            a.statuses[s] += 1;
+            let s = TrialStatus::from_name(status.value(i)).ok_or_else(|| bad(&format!("unknown status '{}'", status.value(i))))?;
+            a.statuses.add(s);
             let outcome = TrialOutcome {
                 protocol: cell.key.protocol,
                 target: target.value(i),
@@ -177,7 +176,7 @@ fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, Swe
                 success: success.value(i),
                 rounds: rounds.value(i),
                 feasible: feasible.value(i),
-                status: TrialStatus::ALL[s],
+                status: s,
                 t_opo: times[3].value(i),
                 t_total: times[5].value(i),
             };
@@ -216,7 +215,7 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
     for c in &summary.cells {
         let settings = c.cell.settings_text();
         let k = &c.cell.key;
-        let s = c.statuses;
+        let n = |status| c.statuses.get(status) as u32;
         let m = &c.metrics;
         w.push(&SummaryRow {
             protocol: k.protocol.name(),
@@ -259,12 +258,14 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
             t_total: c.times[5],
             returned: c.returned,
             lost: c.lost,
-            n_ok: s[0],
-            n_round_limit: s[1],
-            n_diverged: s[2],
-            n_objects_lost: s[3],
-            n_infeasible: s[4],
-            n_skipped: s[5],
+            n_ok: n(TrialStatus::Ok),
+            n_round_limit: n(TrialStatus::RoundLimit),
+            n_diverged: n(TrialStatus::Diverged),
+            n_objects_lost: n(TrialStatus::ObjectsLost),
+            n_infeasible: n(TrialStatus::Infeasible),
+            n_skipped: n(TrialStatus::Skipped),
+            n_hand_error: n(TrialStatus::HandError),
+            n_setup_failed: n(TrialStatus::SetupFailed),
             skip_reason: c.skip_reason.clone(),
         })?;
     }
@@ -307,8 +308,7 @@ pub fn tables(summary: &Summary) -> String {
             let status = if !c.skip_reason.is_empty() {
                 format!("skipped: {}", c.skip_reason)
             } else {
-                let counts: Vec<String> =
-                    TrialStatus::ALL.iter().zip(c.statuses).filter(|(st, n)| *n > 0 && **st != TrialStatus::Ok).map(|(st, n)| format!("{n} {st}")).collect();
+                let counts: Vec<String> = c.statuses.nonzero().filter(|(st, _)| *st != TrialStatus::Ok).map(|(st, n)| format!("{n} {st}")).collect();
                 let mut status = if counts.is_empty() { "ok".to_string() } else { counts.join(", ") };
                 if c.cell.calibration {
                     status.push_str(" (calibration)");
@@ -335,6 +335,38 @@ pub fn tables(summary: &Summary) -> String {
     s
 }
 
+/// share of a cell's trials that may be left out of its metrics before the report warns
+pub const EXCLUDED_WARN_SHARE: f64 = 0.01;
+
+/// One line per cell that ran but left more than `EXCLUDED_WARN_SHARE` of its trials out of
+/// the metrics (diverged or setup_failed; a skipped cell is reported as skipped instead).
+pub fn warnings(summary: &Summary) -> Vec<String> {
+    let mut out = Vec::new();
+    for c in &summary.cells {
+        let left_out = c.statuses.get(TrialStatus::Diverged) + c.statuses.get(TrialStatus::SetupFailed);
+        if c.n_trials == 0 || left_out as f64 <= EXCLUDED_WARN_SHARE * c.n_trials as f64 {
+            continue;
+        }
+        let what: Vec<String> = [TrialStatus::Diverged, TrialStatus::SetupFailed]
+            .into_iter()
+            .filter(|st| c.statuses.get(*st) > 0)
+            .map(|st| format!("{} {st}", c.statuses.get(st)))
+            .collect();
+        let mut cell = c.cell.key_text();
+        if !c.cell.settings.is_empty() {
+            cell = format!("{cell} ({})", c.cell.settings_text());
+        }
+        out.push(format!(
+            "{cell}: {} of {} trials left out of the metrics ({:.1} %: {}); the trials table's `message` column says why",
+            left_out,
+            c.n_trials,
+            100.0 * left_out as f64 / c.n_trials as f64,
+            what.join(", ")
+        ));
+    }
+    out
+}
+
 /// `DIR/report.md`: what was run and the tables.
 pub fn markdown(summary: &Summary, dir: &Path) -> String {
     let m = &summary.manifest;
@@ -352,9 +384,16 @@ pub fn markdown(summary: &Summary, dir: &Path) -> String {
     if m.runner == "placeholder" || m.runner == "fake" {
         let _ = writeln!(s, "- **the records are synthetic** (runner `{}`): the numbers below mean nothing about grasping", m.runner);
     }
+    let warnings = warnings(summary);
+    if !warnings.is_empty() {
+        let _ = writeln!(s, "\n**Warnings**: trials left out of the metrics shrink N and can bias them:\n");
+        for w in &warnings {
+            let _ = writeln!(s, "- {w}");
+        }
+    }
     let _ = writeln!(
         s,
-        "\nValues are `estimate [95% interval]`: Wilson for OSR and AR, Student-t for the others (PA: of the mean squared error). n counts the trials used (not diverged, not skipped). k is the objects to move (p, N_target; PTA: the objects in the scene): CGPU_s = mean rounds / k, CGPU_a = mean t_opo / (k t_SOG) with t_SOG the mean t_opo of the OPO p = 1 calibration cell; `-` where it is missing.\n"
+        "\nValues are `estimate [95% interval]`: Wilson for OSR and AR, Student-t for the others (PA: of the mean squared error). n counts the trials used (not diverged, skipped or setup_failed; a `hand_error` is the robot failing and counts). k is the objects to move (p, N_target; PTA: the objects in the scene): CGPU_s = mean rounds / k, CGPU_a = mean t_opo / (k t_SOG) with t_SOG the mean t_opo of the OPO p = 1 calibration cell; `-` where it is missing.\n"
     );
     s.push_str(&tables(summary));
     s

@@ -4,8 +4,10 @@
 //!
 //! - asleep: every object is asleep (the engine puts an island to sleep once all its bodies
 //!   have moved slower than its sleep speeds for `time_to_sleep`);
-//! - quiet: the objects' kinetic energy has stayed below `0.5 M v_rest^2` (M their total mass,
-//!   `v_rest` the rest speed, so "as if every object crept at `v_rest`") for `quiet_time`;
+//! - quiet: for `quiet_time`, the objects' kinetic energy has stayed below `0.5 M v_rest^2`
+//!   (M their total mass, `v_rest` the rest speed: "as if every object crept at `v_rest`")
+//!   and no object's centre has moved faster than `v_rest`: the energy alone let one cube of a 30-cube pile topple at
+//!   sqrt(30) v_rest, and go on toppling when a trial woke it;
 //! - still: for twice `quiet_time`, no object's centre of mass has moved more than
 //!   `rest_drift` from where it was at the start of that time (long enough that an object
 //!   beginning to topple moves further). This catches the object that jitters or wobbles in
@@ -156,8 +158,9 @@ pub fn settle(model: &Model, state: &mut State, ws: &mut Workspace, options: &Se
             status = SettleStatus::Asleep;
             break;
         }
-        // quiet: slow enough for long enough
-        if state.kinetic_energy(model) < threshold {
+        // quiet: slow enough for long enough, the scene as a whole and every object in it
+        let fastest = dynamic.iter().map(|&i| state.body_velocity[i].length()).fold(0.0f32, f32::max);
+        if state.kinetic_energy(model) < threshold && fastest < options.rest_speed {
             quiet += dt;
             if quiet >= options.quiet_time - 0.5 * dt {
                 status = SettleStatus::Quiet;

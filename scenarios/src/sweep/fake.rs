@@ -189,6 +189,7 @@ pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>)
         lost,
         feasible: rounds.first().is_some_and(|r| r.feasible),
         status,
+        message: if status == TrialStatus::Diverged { "fake divergence".into() } else { String::new() },
         // the 3 s hold of every round at 2 ms steps
         sim_steps: ((t_opo + t_transfer + 3.0 * rounds.len() as f64) / 0.002) as u64,
         wall_seconds: 0.0,

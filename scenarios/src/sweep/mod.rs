@@ -52,6 +52,8 @@ pub use crate::error::{CommandError as SweepError, ErrorKind as SweepErrorKind};
 pub use eta::{eta_text, Eta};
 pub use file::{key_text, Cell, Override, ProtocolTargets, Sweep, MAX_TRIALS_PER_CELL};
 pub use plan::{Plan, Shard, TRIAL_ID_STRIDE};
-pub use run::{file_metadata, git_revision, run_sweep, skipped_record, NoProgress, Progress, RunOptions, RunReport, PART_SECONDS, PART_TRIALS, WINDOW};
+pub use run::{
+    file_metadata, git_revision, run_sweep, skipped_record, NoProgress, Progress, RunOptions, RunReport, StopFlag, PART_SECONDS, PART_TRIALS, WINDOW,
+};
 pub use runner::{check_sweep, default_n_objects, SkippedCell, TrialRunner};
 pub use settings::Setting;

@@ -20,9 +20,9 @@
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc;
-use std::sync::{Condvar, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use super::dataset::{self, part_name, shard_dir, Manifest, ShardStart};
@@ -33,7 +33,7 @@ use super::runner::TrialRunner;
 use super::settings::{settings_text, word_setting, Setting};
 use super::SweepError;
 use crate::output::{RoundRow, TableWriter, TrialRow};
-use crate::trial::{TrialRecord, TrialSpec, TrialStatus};
+use crate::trial::{StatusCounts, TrialRecord, TrialSpec, TrialStatus};
 
 /// how far (in trials) workers may run ahead of the oldest trial not yet written
 pub const WINDOW: u64 = 1024;
@@ -57,11 +57,47 @@ pub struct RunOptions {
     pub force: bool,
     pub part_trials: u64,
     pub part_seconds: f64,
+    /// raised from outside (the command line's SIGINT and SIGTERM handler): claim no more
+    /// trials, finish the ones in progress, write them and return (`RunReport::stopped`)
+    pub stop: StopFlag,
 }
 
 impl RunOptions {
     pub fn new(out: impl Into<PathBuf>) -> Self {
-        RunOptions { out: out.into(), threads: None, shard: Shard::ALL, resume: false, force: false, part_trials: PART_TRIALS, part_seconds: PART_SECONDS }
+        RunOptions {
+            out: out.into(),
+            threads: None,
+            shard: Shard::ALL,
+            resume: false,
+            force: false,
+            part_trials: PART_TRIALS,
+            part_seconds: PART_SECONDS,
+            stop: StopFlag::default(),
+        }
+    }
+}
+
+/// A request to stop a run early, shared with whoever may raise it: holds the number of the
+/// signal that asked (any non-zero value stops).
+#[derive(Clone, Debug, Default)]
+pub struct StopFlag(pub Arc<AtomicUsize>);
+
+impl StopFlag {
+    pub fn raise(&self, why: usize) {
+        self.0.store(why.max(1), Ordering::SeqCst);
+    }
+    /// what raised it (a signal number), `None` while it is down
+    pub fn raised(&self) -> Option<usize> {
+        match self.0.load(Ordering::SeqCst) {
+            0 => None,
+            n => Some(n),
+        }
+    }
+}
+
+impl PartialEq for StopFlag {
+    fn eq(&self, other: &StopFlag) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
     }
 }
 
@@ -96,10 +132,11 @@ pub struct RunReport {
     pub shard_trials: u64,
     /// of those, finished by an earlier run (`--resume`)
     pub already_done: u64,
-    /// trials run (and written) now
+    /// trials run and written now (a stopped run drops what it finished after the first
+    /// unfinished trial)
     pub ran: u64,
-    /// trials of this run per status, in `TrialStatus::ALL` order
-    pub statuses: [u64; 6],
+    /// trials of this run per status
+    pub statuses: StatusCounts,
     /// parts written by this run
     pub parts: u32,
     pub wall: Duration,
@@ -108,6 +145,9 @@ pub struct RunReport {
     pub summary: Option<PathBuf>,
     /// cells skipped, with their reasons (`protocol/hand/object/scenario/target`, reason)
     pub skipped_cells: Vec<(String, String)>,
+    /// the run was stopped early (`RunOptions::stop`, with what raised it): the trials before
+    /// the first unfinished one are written, `--resume` runs the rest
+    pub stopped: Option<usize>,
 }
 
 impl RunReport {
@@ -175,13 +215,14 @@ pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions
     progress.remaining(Eta::new(&plan, to_run, threads));
     progress.start(shard_trials, start.done_count);
     let mut parts = Parts::new(&options.out, options.shard, start.next_part, metadata.clone(), options);
-    let outcome = run_shard(&plan, runner, options.shard, &start, shard_trials, threads, &pool, &mut parts, progress);
+    let outcome = run_shard(&plan, runner, options.shard, &start, shard_trials, threads, &pool, &mut parts, progress, &options.stop);
     progress.finish();
     let (ran, statuses) = outcome?;
+    let stopped = options.stop.raised();
     let parts_written = parts.finish()?;
 
     // the summary, once every shard is in
-    let complete = dataset::finished_trials(&options.out)? == plan.total();
+    let complete = stopped.is_none() && dataset::finished_trials(&options.out)? == plan.total();
     let summary = if complete { Some(crate::report::write_summary(&options.out)?) } else { None };
     Ok(RunReport {
         sweep_trials: plan.total(),
@@ -194,6 +235,7 @@ pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions
         complete,
         summary,
         skipped_cells: manifest.skipped.iter().map(|s| (s.cell.clone(), s.reason.clone())).collect(),
+        stopped,
     })
 }
 
@@ -224,7 +266,8 @@ fn run_shard<R: TrialRunner>(
     pool: &rayon::ThreadPool,
     parts: &mut Parts,
     progress: &mut dyn Progress,
-) -> Result<(u64, [u64; 6]), SweepError> {
+    stop: &StopFlag,
+) -> Result<(u64, StatusCounts), SweepError> {
     let shared = Shared { next: AtomicU64::new(0), abort: AtomicBool::new(false), written: Mutex::new(0), moved: Condvar::new() };
     let (tx, rx) = mpsc::channel::<Message>();
     let index_of = |j: u64| shard.k as u64 + j * shard.n as u64;
@@ -243,16 +286,21 @@ fn run_shard<R: TrialRunner>(
                     }
                 };
                 loop {
+                    let halt = || shared.abort.load(Ordering::Relaxed) || stop.raised().is_some();
                     let j = shared.next.fetch_add(1, Ordering::Relaxed);
-                    if j >= total || shared.abort.load(Ordering::Relaxed) {
+                    if j >= total || halt() {
                         return;
                     }
-                    // stay within the window of the writer
+                    // stay within the window of the writer; a stop may leave a gap the writer
+                    // never passes, so look at the flags now and then
                     {
                         let mut written = shared.written.lock().unwrap();
-                        while j >= *written + WINDOW && !shared.abort.load(Ordering::Relaxed) {
-                            written = shared.moved.wait(written).unwrap();
+                        while j >= *written + WINDOW && !halt() {
+                            written = shared.moved.wait_timeout(written, Duration::from_millis(100)).unwrap().0;
                         }
+                    }
+                    if halt() {
+                        return;
                     }
                     let index = index_of(j);
                     if start.is_done(index) {
@@ -279,7 +327,7 @@ fn run_shard<R: TrialRunner>(
         drop(tx);
 
         // the writer: records back in order, written as soon as they are next
-        let result = write_in_order(plan, index_of, total, &rx, &shared, parts, progress);
+        let result = write_in_order(plan, index_of, total, &rx, &shared, parts, progress, stop);
         if result.is_err() {
             shared.abort.store(true, Ordering::Relaxed);
             let _guard = shared.written.lock().unwrap();
@@ -289,6 +337,7 @@ fn run_shard<R: TrialRunner>(
     })
 }
 
+#[allow(clippy::too_many_arguments)]
 fn write_in_order(
     plan: &Plan,
     index_of: impl Fn(u64) -> u64,
@@ -297,19 +346,24 @@ fn write_in_order(
     shared: &Shared,
     parts: &mut Parts,
     progress: &mut dyn Progress,
-) -> Result<(u64, [u64; 6]), SweepError> {
+    stop: &StopFlag,
+) -> Result<(u64, StatusCounts), SweepError> {
     let mut pending: BTreeMap<u64, Option<Box<TrialRecord>>> = BTreeMap::new();
-    let (mut next, mut ran, mut statuses) = (0u64, 0u64, [0u64; 6]);
+    let (mut next, mut ran, mut statuses) = (0u64, 0u64, StatusCounts::default());
     while next < total {
-        let message = rx.recv().map_err(|_| SweepError::output("the trial workers stopped before the shard was done"))?;
+        let message = match rx.recv() {
+            Ok(message) => message,
+            // asked to stop: every worker has finished its trial and left; what came in order
+            // is written, the rest (after a gap) is for --resume
+            Err(_) if stop.raised().is_some() => break,
+            Err(_) => return Err(SweepError::output("the trial workers stopped before the shard was done")),
+        };
         match message {
             Message::Failed(text) => return Err(SweepError::output(format!("{text}; the finished parts are kept, rerun with --resume once fixed"))),
             Message::Done(j, record) => {
                 if let Some(r) = &record {
                     debug_assert_eq!(r.spec.trial_id, plan.trial_id(index_of(j)));
                     progress.trial_done(r);
-                    ran += 1;
-                    statuses[TrialStatus::ALL.iter().position(|s| *s == r.status).unwrap_or(0)] += 1;
                 }
                 pending.insert(j, record);
             }
@@ -317,6 +371,8 @@ fn write_in_order(
         let before = next;
         while let Some(record) = pending.remove(&next) {
             if let Some(record) = record {
+                ran += 1;
+                statuses.add(record.status);
                 let variant = plan.cell_of(record.spec.trial_id).map_or(0, |c| c.variant);
                 parts.push(&record, variant)?;
             }
@@ -407,6 +463,7 @@ impl Parts {
             observation: r.observation.clone(),
             variant,
             settings,
+            message: r.message.clone(),
         })?;
         for round in &r.round_records {
             rounds.push(&RoundRow {

@@ -125,6 +125,7 @@ impl TrialRunner for SeedRunner {
             lost: rng.below(2) as u32,
             feasible: scratch[0].feasible,
             status: if rng.f64() < 0.1 { TrialStatus::RoundLimit } else { TrialStatus::Ok },
+            message: String::new(),
             sim_steps: rng.next_u64() % 100_000,
             // differs run to run, as real wall time does
             wall_seconds: n as f64 * 1e-3,
