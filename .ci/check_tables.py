@@ -32,6 +32,7 @@ ARROW_TYPES = {
     "float32": pa.float32(),
     "bool": pa.bool_(),
     "utf8": pa.string(),
+    "list<uint32>": pa.list_(pa.field("item", pa.uint32(), nullable=False)),
 }
 POLARS_TYPES = {
     "uint64": pl.UInt64,
@@ -42,6 +43,7 @@ POLARS_TYPES = {
     "float32": pl.Float32,
     "bool": pl.Boolean,
     "utf8": pl.String,
+    "list<uint32>": pl.List(pl.UInt32),
 }
 
 

@@ -171,6 +171,66 @@ impl fmt::Display for TrialStatus {
     }
 }
 
+/// Why a round did not end with exactly p objects in the hand, from what the hand held at
+/// each stage of the round (`protocols::failure` says how each is told apart).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum RoundFailure {
+    /// exactly p held after the hold
+    None,
+    /// fewer than p gripped at the end of the close, and the hand came down on objects with
+    /// more than `protocols::LANDED_FORCE` before it reached the grasp depth
+    ApproachBlocked,
+    /// the close gripped nothing
+    ClosedOnNothing,
+    /// fewer than p gripped at the end of the close, and an object gripped when the fingers
+    /// first stalled had left by then
+    SqueezedOut,
+    /// fewer than p gripped at the end of the close, none lost during it: the grasp took too
+    /// few
+    TooFew,
+    /// p or more gripped at the end of the close, fewer than p held when the lift ended
+    DroppedInLift,
+    /// p or more held when the lift ended, fewer than p after the hold
+    DroppedInHold,
+    /// more than p held after the hold
+    ExtraObjects,
+}
+
+impl RoundFailure {
+    pub const COUNT: usize = 8;
+    pub const ALL: [RoundFailure; RoundFailure::COUNT] = [
+        RoundFailure::None,
+        RoundFailure::ApproachBlocked,
+        RoundFailure::ClosedOnNothing,
+        RoundFailure::SqueezedOut,
+        RoundFailure::TooFew,
+        RoundFailure::DroppedInLift,
+        RoundFailure::DroppedInHold,
+        RoundFailure::ExtraObjects,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            RoundFailure::None => "none",
+            RoundFailure::ApproachBlocked => "approach_blocked",
+            RoundFailure::ClosedOnNothing => "closed_on_nothing",
+            RoundFailure::SqueezedOut => "squeezed_out",
+            RoundFailure::TooFew => "too_few",
+            RoundFailure::DroppedInLift => "dropped_in_lift",
+            RoundFailure::DroppedInHold => "dropped_in_hold",
+            RoundFailure::ExtraObjects => "extra_objects",
+        }
+    }
+    pub fn from_name(name: &str) -> Option<RoundFailure> {
+        RoundFailure::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
+impl fmt::Display for RoundFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One OPO round of a trial. Times in simulated seconds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RoundRecord {
@@ -200,6 +260,14 @@ pub struct RoundRecord {
     pub pushes: u32,
     /// the round was returning excess objects from the target bin (APT)
     pub returning: bool,
+    /// why the round did not hold exactly p
+    pub failure: RoundFailure,
+    /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects)
+    pub held: Vec<u32>,
+    /// the TCP's height when the approach ended, against the planned `z` [m]
+    pub grasp_depth: f64,
+    /// the largest contact force between the hand and the objects during the descent [N]
+    pub approach_force: f64,
 }
 
 /// One trial's result. Multi-round trials sum their times.

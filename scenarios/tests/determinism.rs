@@ -79,6 +79,20 @@ fn threads_shards_cache_evictions_and_lone_trials_give_identical_rows() {
     assert_eq!(count("skipped"), 15, "softhand2's pile cells, and nothing else, are skipped: {statuses:?}");
     assert_eq!(count("diverged") + count("setup_failed") + count("hand_error"), 0, "{statuses:?}");
     assert!(reference.1.rows.len() >= 75, "every run trial has at least one round: {}", reference.1.rows.len());
+    // every round says why it missed, and what it held: q objects of the scene
+    let trials = &reference.0;
+    let n_objects: std::collections::BTreeMap<&str, u32> =
+        trials.column("trial_id").into_iter().zip(trials.column("n_objects")).map(|(id, n)| (id, n.parse().unwrap())).collect();
+    let rounds = &reference.1;
+    let (ids, ps, qs, failures, held) = (rounds.column("trial_id"), rounds.column("p"), rounds.column("q"), rounds.column("failure"), rounds.column("held"));
+    for i in 0..ids.len() {
+        let (p, q): (u32, u32) = (ps[i].parse().unwrap(), qs[i].parse().unwrap());
+        let objects: Vec<u32> = held[i].trim_matches(['[', ']']).split(", ").filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect();
+        assert_eq!(objects.len() as u32, q, "round {i}: held {objects:?} against q = {q}");
+        assert!(objects.iter().all(|&o| o < n_objects[ids[i]]), "round {i}: held {objects:?} of {} objects", n_objects[ids[i]]);
+        assert_eq!(failures[i] == "none", q == p, "round {i}: p {p}, q {q}, failure {}", failures[i]);
+        assert_eq!(failures[i] == "extra_objects", q > p, "round {i}: p {p}, q {q}, failure {}", failures[i]);
+    }
     for (dir, what) in dirs[1..].iter().zip(["--threads 2 with a 2-scene cache", "3 shards", "every trial alone"]) {
         assert_same(&reference.0, &read_table(dir, "trials"), &format!("trials: --threads 1 against {what}"));
         assert_same(&reference.1, &read_table(dir, "rounds"), &format!("rounds: --threads 1 against {what}"));

@@ -1,7 +1,7 @@
 //! The metrics of SPEC section 3 against values worked out by hand.
 
 use scenarios::metrics::{self, cell_metrics, mean_t, objects_to_move, wilson, SopCalibration, TrialOutcome, Z95};
-use scenarios::trial::{CellKey, Protocol, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
+use scenarios::trial::{CellKey, Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 fn cell(protocol: Protocol, target: u32) -> CellKey {
     CellKey { protocol, hand: "robotiq_2f85".into(), object: "cube_m_s".into(), scenario: Scenario::Pile, target }
@@ -26,6 +26,10 @@ fn round(p: u32, q: u32, t_opo: f64, t_transfer: f64) -> RoundRecord {
         feasible: true,
         pushes: 0,
         returning: false,
+        failure: if q == p { RoundFailure::None } else { RoundFailure::TooFew },
+        held: (0..q).collect(),
+        grasp_depth: 0.0,
+        approach_force: 0.0,
     }
 }
 

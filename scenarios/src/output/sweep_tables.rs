@@ -111,6 +111,14 @@ table! {
         pushes: u32 [""],
         /// the round returned excess objects from the target bin (APT)
         returning: bool [""],
+        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p gripped when the close ended, after the hand came down on objects with more than 10 N in the descent), `closed_on_nothing`, `squeezed_out` (an object gripped when the fingers first stalled had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
+        failure: &'static str [""],
+        /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
+        held: Vec<u32> [""],
+        /// the TCP's height when the approach ended (compare the planned `z`)
+        grasp_depth: f64 ["m"],
+        /// the largest contact force between the hand and the objects during the descent
+        approach_force: f64 ["N"],
     }
 }
 
@@ -216,6 +224,22 @@ table! {
         n_hand_error: u32 [""],
         /// trials with status `setup_failed`
         n_setup_failed: u32 [""],
+        /// the cell's rounds (every round of every trial) that held exactly p
+        failure_none: u32 [""],
+        /// rounds that failed `approach_blocked` (see `rounds.failure`)
+        failure_approach_blocked: u32 [""],
+        /// rounds that failed `closed_on_nothing`
+        failure_closed_on_nothing: u32 [""],
+        /// rounds that failed `squeezed_out`
+        failure_squeezed_out: u32 [""],
+        /// rounds that failed `too_few`
+        failure_too_few: u32 [""],
+        /// rounds that failed `dropped_in_lift`
+        failure_dropped_in_lift: u32 [""],
+        /// rounds that failed `dropped_in_hold`
+        failure_dropped_in_hold: u32 [""],
+        /// rounds that failed `extra_objects`
+        failure_extra_objects: u32 [""],
         /// why the cell was skipped (empty when it ran)
         skip_reason: String [""],
     }

@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 
 use arrow_array::builder::{
-    ArrayBuilder, BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, Int64Builder, StringBuilder, UInt32Builder, UInt64Builder,
+    ArrayBuilder, BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, Int64Builder, ListBuilder, StringBuilder, UInt32Builder, UInt64Builder,
 };
 use arrow_schema::{DataType, Field, Schema};
 
@@ -33,6 +33,8 @@ pub enum ColumnType {
     Int64,
     Boolean,
     Utf8,
+    /// a list of uint32 per row (ids), its items non-nullable
+    ListUInt32,
 }
 
 impl ColumnType {
@@ -46,6 +48,7 @@ impl ColumnType {
             ColumnType::Int64 => DataType::Int64,
             ColumnType::Boolean => DataType::Boolean,
             ColumnType::Utf8 => DataType::Utf8,
+            ColumnType::ListUInt32 => DataType::List(Arc::new(list_item(DataType::UInt32))),
         }
     }
 
@@ -60,6 +63,7 @@ impl ColumnType {
             ColumnType::Int64 => "int64",
             ColumnType::Boolean => "bool",
             ColumnType::Utf8 => "utf8",
+            ColumnType::ListUInt32 => "list<uint32>",
         }
     }
 
@@ -74,8 +78,16 @@ impl ColumnType {
             ColumnType::Int64 => Box::new(Int64Builder::with_capacity(capacity)),
             ColumnType::Boolean => Box::new(BooleanBuilder::with_capacity(capacity)),
             ColumnType::Utf8 => Box::new(StringBuilder::with_capacity(capacity, 16 * capacity)),
+            ColumnType::ListUInt32 => {
+                Box::new(ListBuilder::with_capacity(UInt32Builder::with_capacity(4 * capacity), capacity).with_field(list_item(DataType::UInt32)))
+            }
         }
     }
+}
+
+/// The item field of a list column: `item`, never null.
+fn list_item(data_type: DataType) -> Field {
+    Field::new("item", data_type, false)
 }
 
 /// One column: name, type, unit (`""` for none) and what it holds.
@@ -191,6 +203,15 @@ impl ColumnValue for String {
     }
 }
 
+impl ColumnValue for Vec<u32> {
+    const TYPE: ColumnType = ColumnType::ListUInt32;
+    fn append_to(&self, builder: &mut dyn ArrayBuilder) {
+        let list = downcast::<ListBuilder<UInt32Builder>>(builder);
+        list.values().append_slice(self);
+        list.append(true);
+    }
+}
+
 impl ColumnValue for Arc<str> {
     const TYPE: ColumnType = ColumnType::Utf8;
     fn append_to(&self, builder: &mut dyn ArrayBuilder) {
@@ -275,6 +296,8 @@ mod tests {
             n: u32 [""],
             /// a flag
             ok: bool [""],
+            /// some ids
+            ids: Vec<u32> [""],
         }
     }
 
@@ -282,7 +305,7 @@ mod tests {
     fn schema_follows_the_declaration() {
         let schema = TestRow::TABLE.schema();
         let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
-        assert_eq!(names, ["t", "who", "n", "ok"]);
+        assert_eq!(names, ["t", "who", "n", "ok", "ids"]);
         assert_eq!(schema.field(0).data_type(), &DataType::Float64);
         assert_eq!(schema.field(1).data_type(), &DataType::Utf8);
         assert_eq!(schema.field(2).data_type(), &DataType::UInt32);
@@ -296,13 +319,18 @@ mod tests {
     #[test]
     fn rows_fill_the_builders_in_column_order() {
         let mut columns = TestRow::TABLE.builders(4);
-        TestRow { t: 0.5, who: "a", n: 3, ok: true }.append_to(&mut columns);
-        TestRow { t: 1.5, who: "b", n: 4, ok: false }.append_to(&mut columns);
+        TestRow { t: 0.5, who: "a", n: 3, ok: true, ids: vec![4, 2] }.append_to(&mut columns);
+        TestRow { t: 1.5, who: "b", n: 4, ok: false, ids: vec![] }.append_to(&mut columns);
         let arrays = columns.iter_mut().map(|b| b.finish()).collect();
         let batch = RecordBatch::try_new(Arc::new(TestRow::TABLE.schema()), arrays).unwrap();
         assert_eq!(batch.num_rows(), 2);
         let who = batch.column(1).as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
         assert_eq!(who.value(1), "b");
+        let ids = batch.column(4).as_any().downcast_ref::<arrow_array::ListArray>().unwrap();
+        let first = ids.value(0);
+        assert_eq!(first.as_any().downcast_ref::<arrow_array::UInt32Array>().unwrap().values().to_vec(), [4, 2]);
+        assert_eq!(ids.value(1).len(), 0);
+        assert_eq!(batch.schema().field(4).data_type(), &ColumnType::ListUInt32.data_type());
     }
 
     #[test]

@@ -43,39 +43,68 @@ pub fn held(model: &Model, state: &State, objects: &[BodyId], links: &[BodyId], 
     match rule {
         Counting::Height => objects.iter().copied().filter(|&b| state.body_position(model, b).z > rim).collect(),
         Counting::Supported => {
-            let is_object = |b: BodyId| objects.binary_search(&b).is_ok();
-            let is_link = |b: BodyId| links.contains(&b);
             let lifted: Vec<BodyId> = objects.iter().copied().filter(|&b| bottom(model, state, b) > rim).collect();
-            let lifted_set = |b: BodyId| lifted.binary_search(&b).is_ok();
-            // load-carrying contacts (some normal impulse at a touching point)
-            let touching = |m: &engine::collide::Manifold| m.points().iter().any(|p| p.separation <= 1e-4 && p.normal_impulse > 0.0);
-            let mut supported: Vec<BodyId> = Vec::new();
-            let mut queue: VecDeque<BodyId> = VecDeque::new();
-            for m in &state.manifolds {
-                if !touching(m) {
-                    continue;
-                }
-                for (x, y) in [(m.a, m.b), (m.b, m.a)] {
-                    if is_link(x) && is_object(y) && lifted_set(y) && !supported.contains(&y) {
-                        supported.push(y);
-                        queue.push_back(y);
-                    }
-                }
-            }
-            while let Some(o) = queue.pop_front() {
-                for m in state.manifolds.iter().filter(|m| m.a == o || m.b == o) {
-                    if !touching(m) {
-                        continue;
-                    }
-                    let other = if m.a == o { m.b } else { m.a };
-                    if is_object(other) && lifted_set(other) && !supported.contains(&other) {
-                        supported.push(other);
-                        queue.push_back(other);
-                    }
-                }
-            }
-            supported.sort_unstable();
-            supported
+            carried(state, &lifted, links)
         }
     }
+}
+
+/// The objects the hand carries, wherever they are: those touching one of `links` with load,
+/// and those resting on them (a walk over the contact graph through object-object contacts
+/// that carry load). Only `objects` (sorted) are walked; the result is sorted.
+pub fn carried(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyId> {
+    let is_object = |b: BodyId| objects.binary_search(&b).is_ok();
+    let is_link = |b: BodyId| links.contains(&b);
+    let touching = carries_load;
+    let mut supported: Vec<BodyId> = Vec::new();
+    let mut queue: VecDeque<BodyId> = VecDeque::new();
+    for m in &state.manifolds {
+        if !touching(m) {
+            continue;
+        }
+        for (x, y) in [(m.a, m.b), (m.b, m.a)] {
+            if is_link(x) && is_object(y) && !supported.contains(&y) {
+                supported.push(y);
+                queue.push_back(y);
+            }
+        }
+    }
+    while let Some(o) = queue.pop_front() {
+        for m in state.manifolds.iter().filter(|m| m.a == o || m.b == o) {
+            if !touching(m) {
+                continue;
+            }
+            let other = if m.a == o { m.b } else { m.a };
+            if is_object(other) && !supported.contains(&other) {
+                supported.push(other);
+                queue.push_back(other);
+            }
+        }
+    }
+    supported.sort_unstable();
+    supported
+}
+
+/// A contact that carries load: some normal impulse at a touching point.
+fn carries_load(m: &engine::collide::Manifold) -> bool {
+    m.points().iter().any(|p| p.separation <= 1e-4 && p.normal_impulse > 0.0)
+}
+
+/// The objects (sorted) that one of `links` presses on: the hand's grip, in the bin or out of
+/// it, without what merely rests on the gripped objects. Sorted.
+pub fn touching_hand(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyId> {
+    let mut out: Vec<BodyId> = state
+        .manifolds
+        .iter()
+        .filter(|m| carries_load(m))
+        .filter_map(|m| match (links.contains(&m.a), links.contains(&m.b)) {
+            (true, false) => Some(m.b),
+            (false, true) => Some(m.a),
+            _ => None,
+        })
+        .filter(|b| objects.binary_search(b).is_ok())
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }

@@ -8,11 +8,13 @@
 //! physics: a diverged simulation is the trial's status.
 
 mod count;
+mod failure;
 mod round;
 mod runner;
 mod world;
 
-pub use count::{held, Counting};
+pub use count::{carried, held, touching_hand, Counting};
+pub use failure::{RoundStages, LANDED_FORCE};
 pub use round::{keep_plan, opening_for, opo_round, transfer, Relook, HOLD};
 pub use runner::ProtocolRunner;
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};

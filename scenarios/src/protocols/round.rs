@@ -6,7 +6,8 @@
 
 use engine::{BodyId, Vec3};
 
-use super::count::{held, Counting};
+use super::count::{held, touching_hand, Counting};
+use super::failure::RoundStages;
 use super::world::{Interrupt, Phase, TrialWorld};
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
@@ -92,8 +93,11 @@ pub fn opo_round(
     world.hand.open(opening_for(env, plan, 1.0))?;
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-    world.move_tcp(target, yaw)?;
+    let approach_force = world.move_tcp_feeling(target, yaw)?;
     let t1 = world.time();
+    let grasp_depth = world.hand.hand().tcp_pose(world.model(), &world.state).0.z;
+    let links = world.hand_bodies();
+    let gripped = |world: &TrialWorld| world.object_indices(&touching_hand(&world.state, world.objects(), &links));
 
     // grasp (and re-grasp)
     world.phase = Phase::Grasp;
@@ -110,6 +114,7 @@ pub fn opo_round(
         world.move_tcp(at, yaw)?;
     }
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
+    let at_contact = gripped(world);
     if plan.regrasp {
         // open slightly and close again: loose extras fall away
         world.hand.open(opening_for(env, plan, REGRASP_OPENING))?;
@@ -118,18 +123,20 @@ pub fn opo_round(
         world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
     }
     let t2 = world.time();
+    let at_close = gripped(world);
 
     // lift
     world.phase = Phase::Lift;
     let lift = Vec3::new(at.x, at.y, rim + LIFT_ABOVE_RIM);
     world.move_tcp(lift, yaw)?;
     let t3 = world.time();
+    let after_lift = world.object_indices(&held(world.model(), &world.state, world.objects(), &links, rim, counting));
 
     // hold, then count
     world.phase = Phase::Hold;
     world.run_until(t3 + HOLD)?;
-    let links: Vec<BodyId> = world.shared.hand.links.iter().map(|l| l.body).chain(std::iter::once(world.shared.hand.palm)).collect();
     let in_hand = held(world.model(), &world.state, world.objects(), &links, rim, counting);
+    let stages = RoundStages { p, approach_force, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
 
     let record = RoundRecord {
         round,
@@ -152,6 +159,10 @@ pub fn opo_round(
         feasible: planned.feasible,
         pushes: planned.pushes.len() as u32,
         returning: false,
+        failure: stages.failure(),
+        grasp_depth: grasp_depth as f64,
+        approach_force: approach_force as f64,
+        held: stages.after_hold,
     };
     Ok(RoundOutcome { record, held: in_hand })
 }

@@ -203,6 +203,47 @@ impl<'a> TrialWorld<'a> {
         Ok((start as f64, end as f64))
     }
 
+    /// `move_tcp`, feeling the way: returns the largest contact force between the hand and the
+    /// scene's objects met on the move [N].
+    pub fn move_tcp_feeling(&mut self, position: Vec3, yaw: f32) -> Result<f32, Interrupt> {
+        let now = self.state.time as f32;
+        let (_, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), None, now)?;
+        let half_step = 0.5 * self.model().settings.dt as f64;
+        let mut most = 0.0f32;
+        while self.state.time + half_step < end as f64 {
+            self.step()?;
+            most = most.max(self.hand_object_force());
+        }
+        Ok(most)
+    }
+
+    /// The hand's bodies: its links and its palm.
+    pub fn hand_bodies(&self) -> Vec<BodyId> {
+        self.shared.hand.links.iter().map(|l| l.body).chain(std::iter::once(self.shared.hand.palm)).collect()
+    }
+
+    /// Total contact normal force between the hand and the scene's objects in the last
+    /// sub-step [N].
+    pub fn hand_object_force(&self) -> f32 {
+        let object = |b: &BodyId| self.objects().binary_search(b).is_ok();
+        let hand = self.hand_bodies();
+        let h = self.model().settings.substep_dt();
+        let impulse: f32 = self
+            .state
+            .manifolds
+            .iter()
+            .filter(|m| (hand.contains(&m.a) && object(&m.b)) || (hand.contains(&m.b) && object(&m.a)))
+            .flat_map(|m| m.points().iter())
+            .map(|p| p.normal_impulse)
+            .sum();
+        impulse / h
+    }
+
+    /// The index in the scene (0 .. n_objects) of each of `bodies`, objects of this world.
+    pub fn object_indices(&self, bodies: &[BodyId]) -> Vec<u32> {
+        bodies.iter().filter_map(|b| self.objects().binary_search(b).ok()).map(|i| i as u32).collect()
+    }
+
     pub fn objects(&self) -> &[BodyId] {
         &self.shared.scene.objects
     }

@@ -24,7 +24,7 @@ use crate::metrics::{counts_status, CellAccumulator, CellMetrics, Estimate, Mome
 use crate::output::{SummaryRow, TableWriter};
 use crate::sweep::dataset::{self, Manifest};
 use crate::sweep::{file_metadata, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
-use crate::trial::{Protocol, StatusCounts, TrialStatus};
+use crate::trial::{Protocol, RoundFailure, StatusCounts, TrialStatus};
 
 /// Per-cell accumulator over the trials of the cell.
 #[derive(Clone, Debug, Default)]
@@ -36,6 +36,8 @@ struct CellAcc {
     returned: u64,
     lost: u64,
     statuses: StatusCounts,
+    /// rounds per failure mode, in `RoundFailure::ALL` order
+    failures: [u64; RoundFailure::COUNT],
 }
 
 /// The summary of one cell: its metrics and what the table adds.
@@ -51,6 +53,8 @@ pub struct CellSummary {
     pub returned: u64,
     pub lost: u64,
     pub statuses: StatusCounts,
+    /// the cell's rounds per failure mode, in `RoundFailure::ALL` order
+    pub failures: [u64; RoundFailure::COUNT],
 }
 
 /// A results directory, summarised.
@@ -82,6 +86,9 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
     let mut finished = 0u64;
     for part in dataset::all_trial_parts(dir)? {
         finished += accumulate(&part, &plan, &mut accs)?;
+    }
+    for part in dataset::all_parts(dir, "rounds")? {
+        count_failures(&part, &mut accs)?;
     }
     let skipped: BTreeMap<&str, &str> = manifest.skipped.iter().map(|s| (s.cell.as_str(), s.reason.as_str())).collect();
 
@@ -117,6 +124,7 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
                 returned: a.returned,
                 lost: a.lost,
                 statuses: a.statuses,
+                failures: a.failures,
             }
         })
         .collect();
@@ -195,6 +203,26 @@ fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, Swe
     Ok(rows)
 }
 
+/// Adds one rounds part's failure modes to the accumulators.
+fn count_failures(path: &Path, accs: &mut [CellAcc]) -> Result<(), SweepError> {
+    let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
+    let file = File::open(path).map_err(|e| bad(&e))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
+    let mask = ProjectionMask::columns(builder.parquet_schema(), ["trial_id", "failure"]);
+    for batch in builder.with_projection(mask).build().map_err(|e| bad(&e))? {
+        let b = batch.map_err(|e| bad(&e))?;
+        let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
+        let failure = col::<StringArray>(&b, "failure").map_err(|e| bad(&e))?;
+        for i in 0..b.num_rows() {
+            let f = RoundFailure::from_name(failure.value(i)).ok_or_else(|| bad(&format!("unknown failure '{}'", failure.value(i))))?;
+            let cell = (ids.value(i) / TRIAL_ID_STRIDE) as usize;
+            let a = accs.get_mut(cell).ok_or_else(|| bad(&format!("round of trial {} is not of the sweep in this directory", ids.value(i))))?;
+            a.failures[f as usize] += 1;
+        }
+    }
+    Ok(())
+}
+
 fn col<'b, A: 'static>(batch: &'b RecordBatch, name: &str) -> Result<&'b A, String> {
     batch.column_by_name(name).and_then(|c| c.as_any().downcast_ref::<A>()).ok_or_else(|| format!("column '{name}' is missing or of the wrong type"))
 }
@@ -216,6 +244,7 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
         let settings = c.cell.settings_text();
         let k = &c.cell.key;
         let n = |status| c.statuses.get(status) as u32;
+        let f = |failure: RoundFailure| c.failures[failure as usize] as u32;
         let m = &c.metrics;
         w.push(&SummaryRow {
             protocol: k.protocol.name(),
@@ -266,6 +295,14 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
             n_skipped: n(TrialStatus::Skipped),
             n_hand_error: n(TrialStatus::HandError),
             n_setup_failed: n(TrialStatus::SetupFailed),
+            failure_none: f(RoundFailure::None),
+            failure_approach_blocked: f(RoundFailure::ApproachBlocked),
+            failure_closed_on_nothing: f(RoundFailure::ClosedOnNothing),
+            failure_squeezed_out: f(RoundFailure::SqueezedOut),
+            failure_too_few: f(RoundFailure::TooFew),
+            failure_dropped_in_lift: f(RoundFailure::DroppedInLift),
+            failure_dropped_in_hold: f(RoundFailure::DroppedInHold),
+            failure_extra_objects: f(RoundFailure::ExtraObjects),
             skip_reason: c.skip_reason.clone(),
         })?;
     }
@@ -396,6 +433,40 @@ pub fn markdown(summary: &Summary, dir: &Path) -> String {
         "\nValues are `estimate [95% interval]`: Wilson for OSR and AR, Student-t for the others (PA: of the mean squared error). n counts the trials used (not diverged, skipped or setup_failed; a `hand_error` is the robot failing and counts). k is the objects to move (p, N_target; PTA: the objects in the scene): CGPU_s = mean rounds / k, CGPU_a = mean t_opo / (k t_SOG) with t_SOG the mean t_opo of the OPO p = 1 calibration cell; `-` where it is missing.\n"
     );
     s.push_str(&tables(summary));
+    s.push_str(&failure_table(summary));
+    s
+}
+
+/// Why rounds missed, per cell that ran rounds: the count of each failure mode.
+pub fn failure_table(summary: &Summary) -> String {
+    let cells: Vec<&CellSummary> = summary.cells.iter().filter(|c| c.failures.iter().sum::<u64>() > 0).collect();
+    if cells.is_empty() {
+        return String::new();
+    }
+    let with_settings = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    let mut s = String::from(
+        "### Why rounds missed\n\nRounds of each cell by how they ended (the `failure` column of `rounds`; every round, returning ones included).\n\n",
+    );
+    let names: Vec<&str> = RoundFailure::ALL.iter().map(|f| f.name()).collect();
+    let _ = writeln!(s, "| protocol | hand | object | scenario | target |{} rounds | {} |", if with_settings { " settings |" } else { "" }, names.join(" | "));
+    let _ = writeln!(s, "|---|---|---|---|---|{}---|{}", if with_settings { "---|" } else { "" }, "---|".repeat(names.len()));
+    for c in cells {
+        let k = &c.cell.key;
+        let settings = if with_settings { format!(" {} |", c.cell.settings_text()) } else { String::new() };
+        let counts: Vec<String> = c.failures.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |{settings} {} | {} |",
+            k.protocol.name(),
+            k.hand,
+            k.object,
+            k.scenario.name(),
+            k.target,
+            c.failures.iter().sum::<u64>(),
+            counts.join(" | ")
+        );
+    }
+    s.push('\n');
     s
 }
 

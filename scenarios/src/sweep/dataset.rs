@@ -131,9 +131,14 @@ pub fn shard_numbers(dir: &Path, table: &str) -> Result<Vec<u32>, SweepError> {
 
 /// Every finished trials part of the dataset, all shards.
 pub fn all_trial_parts(dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
+    all_parts(dir, "trials")
+}
+
+/// Every finished part of `table` (`trials`, `rounds`) of the dataset, all shards.
+pub fn all_parts(dir: &Path, table: &str) -> Result<Vec<PathBuf>, SweepError> {
     let mut out = Vec::new();
-    for k in shard_numbers(dir, "trials")? {
-        out.extend(finished_parts(&shard_dir(dir, "trials", k))?.into_iter().map(|(_, p)| p));
+    for k in shard_numbers(dir, table)? {
+        out.extend(finished_parts(&shard_dir(dir, table, k))?.into_iter().map(|(_, p)| p));
     }
     Ok(out)
 }

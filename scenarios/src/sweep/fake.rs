@@ -16,7 +16,7 @@ use super::runner::{check_sweep, default_n_objects, SkippedCell, TrialRunner};
 use super::settings::{number_setting, word_setting, Setting};
 use super::SweepError;
 use crate::rng::Rng;
-use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
+use crate::trial::{Protocol, RoundFailure, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 
 /// rounds after which APT and PTA give up with `round_limit`
 const ROUND_LIMIT: u32 = 40;
@@ -91,6 +91,8 @@ pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>)
         }
         .min(available);
         let (t_approach, t_grasp, t_lift) = (rng.range_f64(1.0, 2.0), rng.range_f64(0.5, 1.5), rng.range_f64(0.5, 1.0));
+        let (x, y) = (rng.range_f64(-0.1, 0.1), rng.range_f64(-0.1, 0.1));
+        let z = rng.range_f64(0.02, 0.08);
         RoundRecord {
             round: 0,
             p,
@@ -100,15 +102,23 @@ pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>)
             t_lift,
             t_opo: t_approach + t_grasp + t_lift,
             t_transfer: if transfer { rng.range_f64(2.0, 3.0) } else { 0.0 },
-            x: rng.range_f64(-0.1, 0.1),
-            y: rng.range_f64(-0.1, 0.1),
-            z: rng.range_f64(0.02, 0.08),
+            x,
+            y,
+            z,
             yaw: rng.range_f64(-std::f64::consts::PI, std::f64::consts::PI),
             aperture: rng.range_f64(0.02, 0.085),
             grip_force: rng.range_f64(10.0, 40.0),
             feasible: rng.f64() < 0.9,
             pushes: 0,
             returning,
+            failure: match q.cmp(&p) {
+                std::cmp::Ordering::Equal => RoundFailure::None,
+                std::cmp::Ordering::Greater => RoundFailure::ExtraObjects,
+                std::cmp::Ordering::Less => RoundFailure::TooFew,
+            },
+            held: (0..q).collect(),
+            grasp_depth: z,
+            approach_force: 0.0,
         }
     };
 

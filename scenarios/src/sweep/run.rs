@@ -485,6 +485,10 @@ impl Parts {
                 feasible: round.feasible,
                 pushes: round.pushes,
                 returning: round.returning,
+                failure: round.failure.name(),
+                held: round.held.clone(),
+                grasp_depth: round.grasp_depth,
+                approach_force: round.approach_force,
             })?;
         }
         if trials.rows() >= self.part_trials || opened.elapsed().as_secs_f64() >= self.part_seconds {

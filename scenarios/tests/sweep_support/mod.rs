@@ -13,7 +13,7 @@ use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use scenarios::rng::Rng;
 use scenarios::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
-use scenarios::trial::{Protocol, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
+use scenarios::trial::{Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 /// A small sweep: 2 hands x 2 objects x 2 scenarios x (OPO 1, 2, APT 1, 3, PTA) x 3 trials,
 /// with a friction override of two values and softhand2 absent (nothing skipped).
@@ -102,6 +102,10 @@ impl TrialRunner for SeedRunner {
                 feasible: rng.f64() < 0.8,
                 pushes: 0,
                 returning: false,
+                failure: RoundFailure::None,
+                held: Vec::new(),
+                grasp_depth: 0.05,
+                approach_force: 0.0,
             });
         }
         let q = scratch.iter().map(|r| r.q).sum::<u32>();
@@ -222,6 +226,10 @@ fn batch_rows(batch: &RecordBatch) -> Vec<Vec<String>> {
                 a.value(i).to_string()
             } else if let Some(a) = any.downcast_ref::<StringArray>() {
                 a.value(i).to_string()
+            } else if let Some(a) = any.downcast_ref::<arrow_array::ListArray>() {
+                let items = a.value(i);
+                let ids = items.as_any().downcast_ref::<UInt32Array>().expect("list<uint32>");
+                format!("{:?}", ids.values().to_vec())
             } else {
                 panic!("unexpected column type {:?}", field.data_type())
             };

@@ -1,0 +1,93 @@
+//! Why a round missed: the hand's grip at each stage of the round, reduced to one
+//! `RoundFailure`. The stages are the moment the close first stalls (`at_contact`), the end of
+//! the close and any re-grasp (`at_close`, both the objects a link presses on), the end of the
+//! lift (`after_lift`) and the end of the hold (`after_hold`, the round's count, both by the
+//! trial's counting rule), with the largest hand-object force of the descent.
+//!
+//! The first stage that falls short names the failure: a round that gripped fewer than p at
+//! the end of the close failed in the approach or the close (blocked by what it landed on,
+//! closed on nothing, squeezed objects out, or reached too few); one that gripped enough lost
+//! them in the lift or the hold.
+
+use crate::trial::RoundFailure;
+
+/// Hand-object force during the descent above which the hand counts as having come down on
+/// the objects, not touched them [N]: a 35 mm cube weighs 0.42 N, a pad brushing a neighbour
+/// presses a few newtons, 10 N is the arm bearing down on the pile.
+pub const LANDED_FORCE: f32 = 10.0;
+
+/// What the hand held at each stage of one round (object indices or ids; only counts and
+/// membership matter).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RoundStages {
+    pub p: u32,
+    /// the largest hand-object force during the descent [N]
+    pub approach_force: f32,
+    pub at_contact: Vec<u32>,
+    pub at_close: Vec<u32>,
+    pub after_lift: Vec<u32>,
+    pub after_hold: Vec<u32>,
+}
+
+impl RoundStages {
+    pub fn failure(&self) -> RoundFailure {
+        let (p, q) = (self.p as usize, self.after_hold.len());
+        if q == p {
+            return RoundFailure::None;
+        }
+        if q > p {
+            return RoundFailure::ExtraObjects;
+        }
+        if self.at_close.len() < p {
+            if self.approach_force > LANDED_FORCE {
+                RoundFailure::ApproachBlocked
+            } else if self.at_close.is_empty() && self.at_contact.is_empty() {
+                RoundFailure::ClosedOnNothing
+            } else if self.at_contact.iter().any(|o| !self.at_close.contains(o)) {
+                RoundFailure::SqueezedOut
+            } else {
+                RoundFailure::TooFew
+            }
+        } else if self.after_lift.len() < p {
+            RoundFailure::DroppedInLift
+        } else {
+            RoundFailure::DroppedInHold
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stages(p: u32, force: f32, at_contact: &[u32], at_close: &[u32], after_lift: &[u32], after_hold: &[u32]) -> RoundStages {
+        RoundStages {
+            p,
+            approach_force: force,
+            at_contact: at_contact.into(),
+            at_close: at_close.into(),
+            after_lift: after_lift.into(),
+            after_hold: after_hold.into(),
+        }
+    }
+
+    #[test]
+    fn the_first_stage_that_falls_short_names_the_failure() {
+        use RoundFailure::*;
+        let cases = [
+            (stages(2, 0.0, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), None),
+            (stages(1, 0.0, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), ExtraObjects),
+            (stages(2, 25.0, &[1], &[1], &[1], &[1]), ApproachBlocked),
+            (stages(2, 0.0, &[], &[], &[], &[]), ClosedOnNothing),
+            (stages(2, 0.0, &[1, 2], &[1], &[1], &[1]), SqueezedOut),
+            (stages(2, 0.0, &[1], &[1], &[1], &[1]), TooFew),
+            (stages(2, 0.0, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
+            (stages(2, 0.0, &[1, 2], &[1, 2], &[1, 2], &[2]), DroppedInHold),
+            // a landing that still gripped enough is not the reason
+            (stages(2, 25.0, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
+        ];
+        for (s, expected) in cases {
+            assert_eq!(s.failure(), expected, "{s:?}");
+        }
+    }
+}
