@@ -130,6 +130,17 @@ impl Path {
         (start, start + duration)
     }
 
+    /// Stops the path at time `t` [s]: from then on it holds the pose it has at `t`, and
+    /// every move planned after `t` is dropped (an arm's protective stop, at once).
+    pub fn stop_at(&mut self, t: f32) {
+        let pose = self.pose_at(t);
+        let limits = self.segments.last().map(|s| s.limits);
+        self.segments.retain(|s| s.start < t);
+        if let Some(limits) = limits {
+            self.segments.push(Segment { start: t, duration: 0.0, from: pose, to: pose, limits, by_rotation: false });
+        }
+    }
+
     /// Pose at time t [s].
     pub fn pose_at(&self, t: f32) -> (Vec3, Quat) {
         let Some(seg) = self.segments.iter().rev().find(|s| t >= s.start) else {
@@ -167,6 +178,27 @@ pub fn drive(model: &Model, state: &mut State, body: BodyId, path: &Path) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stopped_path_holds_the_pose_it_had_and_drops_later_moves() {
+        let limits = MotionLimits { speed: 0.25, acceleration: 1.2, angular_speed: 1.0, angular_acceleration: 1.0 };
+        let mut path = Path::new(Vec3::ZERO, Quat::IDENTITY, 0.0);
+        let (_, end) = path.move_to(Vec3::new(0.0, 0.0, -0.2), Quat::IDENTITY, limits, 0.0);
+        path.move_to(Vec3::new(0.1, 0.0, -0.2), Quat::IDENTITY, limits, 0.0);
+        let t = 0.5 * end;
+        let at = path.pose_at(t);
+        path.stop_at(t);
+        for later in [t, t + 0.01, end, end + 5.0] {
+            assert_eq!(path.pose_at(later), at, "at {later} s");
+        }
+        assert_eq!(path.end_time(), t);
+        assert_eq!(path.end_pose(), at);
+        // before the stop nothing changed
+        assert!(path.pose_at(0.5 * t).0.z > at.0.z);
+        // a new move starts from where it stopped
+        let (start, _) = path.move_to(Vec3::new(0.0, 0.0, 0.0), Quat::IDENTITY, limits, t);
+        assert_eq!(start, t);
+    }
 
     #[test]
     fn trapezoid_reaches_cruise_when_long_enough() {

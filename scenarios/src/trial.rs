@@ -177,8 +177,9 @@ impl fmt::Display for TrialStatus {
 pub enum RoundFailure {
     /// exactly p held after the hold
     None,
-    /// fewer than p gripped at the end of the close, and the hand came down on objects with
-    /// more than `protocols::LANDED_FORCE` before it reached the grasp depth
+    /// fewer than p gripped at the end of the close, and the hand came down on the objects:
+    /// the guarded descent stopped on them above the grasp depth (`approach = "guarded"`), or
+    /// a direct one met them with more than the arm's `guard_force` pushing it back up
     ApproachBlocked,
     /// the close gripped nothing
     ClosedOnNothing,
@@ -266,7 +267,7 @@ pub struct RoundRecord {
     pub held: Vec<u32>,
     /// the TCP's height when the approach ended, against the planned `z` [m]
     pub grasp_depth: f64,
-    /// the largest contact force between the hand and the objects during the descent [N]
+    /// the largest upward force the objects put on the hand during the descent [N]
     pub approach_force: f64,
 }
 

@@ -270,3 +270,37 @@ fn an_impossible_hand_command_is_a_hand_error_that_counts_as_a_failure() {
         assert_eq!(m.osr.value, 0.0, "{hand}");
     }
 }
+
+/// The descent to a grasp: a direct one reaches the planned depth; a guarded one reaches it
+/// or stops above it, and stops only where the objects pushed the hand back up with the arm's
+/// guard force. Robotiq pairs from the default 30-cube piles, where fingers do land on cubes.
+#[test]
+fn a_guarded_descent_stops_above_the_grasp_only_where_the_pile_pushes_back() {
+    let ctx = TrialContext::new();
+    let guard = scenarios::hands::HandParams::builtin("robotiq_2f85").unwrap().guard_force() as f64;
+    let (mut stopped, mut rounds) = (0, 0);
+    for trial in 0..6 {
+        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Pile, Protocol::Opo, 2, trial);
+        let direct = run(&ctx, &s);
+        s.overrides = vec![("protocol.approach".into(), 1.0)];
+        let guarded = run(&ctx, &s);
+        for (r, is_guarded) in [(&direct, false), (&guarded, true)] {
+            for round in &r.round_records {
+                rounds += 1;
+                let short = round.grasp_depth - round.z;
+                assert!(short > -1e-3, "the TCP went {:.1} mm below the planned depth", -1e3 * short);
+                if !is_guarded {
+                    assert!(short < 1e-3, "a direct descent ended {:.1} mm above the planned depth", 1e3 * short);
+                } else if short > 1e-3 {
+                    stopped += 1;
+                    assert!(round.approach_force > guard, "stopped {:.1} mm short with only {:.1} N pushing back", 1e3 * short, round.approach_force);
+                }
+                if round.failure == scenarios::trial::RoundFailure::ApproachBlocked {
+                    assert!(round.approach_force > guard, "approach_blocked without the hand landing: {round:?}");
+                }
+            }
+        }
+    }
+    assert_eq!(rounds, 12);
+    assert!(stopped > 0, "no guarded descent stopped on the pile in 6 trials");
+}

@@ -211,6 +211,11 @@ impl HandController {
         Ok(self.path.move_to(position, rotation, limits, not_before))
     }
 
+    /// Stops the arm where the TCP is now, dropping the moves planned after now.
+    pub fn stop_arm(&mut self) {
+        self.path.stop_at(self.time as f32);
+    }
+
     /// Sets the motors and the palm's velocity for the step about to be taken from
     /// `state.time`, and reports where the hand stands.
     pub fn before_step(&mut self, model: &Model, state: &mut State) -> HandStatus {

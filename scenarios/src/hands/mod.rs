@@ -135,6 +135,19 @@ impl HandParams {
     }
 
     /// Default limits of TCP moves (the arm's).
+    /// The arm's guarded-move stop force [N] (`[arm] guard_force`).
+    pub fn guard_force(&self) -> f32 {
+        self.arm().guard_force
+    }
+
+    fn arm(&self) -> &params::ArmParams {
+        match self {
+            HandParams::Robotiq2f85(p) => &p.arm,
+            HandParams::BarrettBh8(p) => &p.arm,
+            HandParams::SoftHand2(p) => &p.arm,
+        }
+    }
+
     pub fn arm_limits(&self) -> MotionLimits {
         match self {
             HandParams::Robotiq2f85(p) => p.arm.limits(),

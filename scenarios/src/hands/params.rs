@@ -23,6 +23,9 @@ pub struct ArmParams {
     pub angular_speed: f32,
     /// [rad/s^2]
     pub angular_acceleration: f32,
+    /// a guarded descent stops once the hand's contact force passes this [N]: the arm's
+    /// force-limited move, which keeps fingers landing on a pile from driving into it
+    pub guard_force: f32,
 }
 
 impl ArmParams {
@@ -31,7 +34,8 @@ impl ArmParams {
     }
 
     pub(super) fn validate(&self) -> Result<(), String> {
-        self.limits().validate().map_err(|e| format!("arm.{e}"))
+        self.limits().validate().map_err(|e| format!("arm.{e}"))?;
+        positive("arm.guard_force", self.guard_force)
     }
 }
 

@@ -111,13 +111,13 @@ table! {
         pushes: u32 [""],
         /// the round returned excess objects from the target bin (APT)
         returning: bool [""],
-        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p gripped when the close ended, after the hand came down on objects with more than 10 N in the descent), `closed_on_nothing`, `squeezed_out` (an object gripped when the fingers first stalled had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
+        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p gripped when the close ended, after the hand came down on objects: a guarded descent stopped on them, or a direct one was pushed back up with more than the arm's `guard_force`), `closed_on_nothing`, `squeezed_out` (an object gripped when the fingers first stalled had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
         failure: &'static str [""],
         /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
         held: Vec<u32> [""],
         /// the TCP's height when the approach ended (compare the planned `z`)
         grasp_depth: f64 ["m"],
-        /// the largest contact force between the hand and the objects during the descent
+        /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach)
         approach_force: f64 ["N"],
     }
 }

@@ -2,7 +2,7 @@
 //! `RoundFailure`. The stages are the moment the close first stalls (`at_contact`), the end of
 //! the close and any re-grasp (`at_close`, both the objects a link presses on), the end of the
 //! lift (`after_lift`) and the end of the hold (`after_hold`, the round's count, both by the
-//! trial's counting rule), with the largest hand-object force of the descent.
+//! trial's counting rule), and whether the hand came down on the objects in the descent.
 //!
 //! The first stage that falls short names the failure: a round that gripped fewer than p at
 //! the end of the close failed in the approach or the close (blocked by what it landed on,
@@ -11,18 +11,14 @@
 
 use crate::trial::RoundFailure;
 
-/// Hand-object force during the descent above which the hand counts as having come down on
-/// the objects, not touched them [N]: a 35 mm cube weighs 0.42 N, a pad brushing a neighbour
-/// presses a few newtons, 10 N is the arm bearing down on the pile.
-pub const LANDED_FORCE: f32 = 10.0;
-
 /// What the hand held at each stage of one round (object indices or ids; only counts and
 /// membership matter).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RoundStages {
     pub p: u32,
-    /// the largest hand-object force during the descent [N]
-    pub approach_force: f32,
+    /// the hand came down on the objects: the guarded descent stopped on them, or a direct
+    /// one was pushed back up with more than the arm's guard force
+    pub landed: bool,
     pub at_contact: Vec<u32>,
     pub at_close: Vec<u32>,
     pub after_lift: Vec<u32>,
@@ -39,7 +35,7 @@ impl RoundStages {
             return RoundFailure::ExtraObjects;
         }
         if self.at_close.len() < p {
-            if self.approach_force > LANDED_FORCE {
+            if self.landed {
                 RoundFailure::ApproachBlocked
             } else if self.at_close.is_empty() && self.at_contact.is_empty() {
                 RoundFailure::ClosedOnNothing
@@ -60,31 +56,24 @@ impl RoundStages {
 mod tests {
     use super::*;
 
-    fn stages(p: u32, force: f32, at_contact: &[u32], at_close: &[u32], after_lift: &[u32], after_hold: &[u32]) -> RoundStages {
-        RoundStages {
-            p,
-            approach_force: force,
-            at_contact: at_contact.into(),
-            at_close: at_close.into(),
-            after_lift: after_lift.into(),
-            after_hold: after_hold.into(),
-        }
+    fn stages(p: u32, landed: bool, at_contact: &[u32], at_close: &[u32], after_lift: &[u32], after_hold: &[u32]) -> RoundStages {
+        RoundStages { p, landed, at_contact: at_contact.into(), at_close: at_close.into(), after_lift: after_lift.into(), after_hold: after_hold.into() }
     }
 
     #[test]
     fn the_first_stage_that_falls_short_names_the_failure() {
         use RoundFailure::*;
         let cases = [
-            (stages(2, 0.0, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), None),
-            (stages(1, 0.0, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), ExtraObjects),
-            (stages(2, 25.0, &[1], &[1], &[1], &[1]), ApproachBlocked),
-            (stages(2, 0.0, &[], &[], &[], &[]), ClosedOnNothing),
-            (stages(2, 0.0, &[1, 2], &[1], &[1], &[1]), SqueezedOut),
-            (stages(2, 0.0, &[1], &[1], &[1], &[1]), TooFew),
-            (stages(2, 0.0, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
-            (stages(2, 0.0, &[1, 2], &[1, 2], &[1, 2], &[2]), DroppedInHold),
+            (stages(2, false, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), None),
+            (stages(1, false, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), ExtraObjects),
+            (stages(2, true, &[1], &[1], &[1], &[1]), ApproachBlocked),
+            (stages(2, false, &[], &[], &[], &[]), ClosedOnNothing),
+            (stages(2, false, &[1, 2], &[1], &[1], &[1]), SqueezedOut),
+            (stages(2, false, &[1], &[1], &[1], &[1]), TooFew),
+            (stages(2, false, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
+            (stages(2, false, &[1, 2], &[1, 2], &[1, 2], &[2]), DroppedInHold),
             // a landing that still gripped enough is not the reason
-            (stages(2, 25.0, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
+            (stages(2, true, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
         ];
         for (s, expected) in cases {
             assert_eq!(s.failure(), expected, "{s:?}");

@@ -14,7 +14,7 @@ mod runner;
 mod world;
 
 pub use count::{carried, held, touching_hand, Counting};
-pub use failure::{RoundStages, LANDED_FORCE};
+pub use failure::RoundStages;
 pub use round::{keep_plan, opening_for, opo_round, transfer, Relook, HOLD};
 pub use runner::ProtocolRunner;
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
@@ -57,6 +57,8 @@ pub struct TrialSettings {
     /// a user's planner for every round instead of the built-in strategies
     /// (`TrialContext::with_planner`)
     pub planner: Option<Planner>,
+    /// the descent to the grasp stops on contact (`approach = "guarded"`)
+    pub guarded: bool,
 }
 
 /// A user's planner, shared by every trial that runs it; trials compare equal when they
@@ -105,6 +107,7 @@ impl Default for TrialSettings {
             planner: None,
             barrett_paper: false,
             paper_spread: strategies::BARRETT_PAPER_SPREAD,
+            guarded: false,
         }
     }
 }
@@ -135,6 +138,7 @@ impl TrialSettings {
                 "strategy.observation" => self.observation = ObservationKind::from_code(*v),
                 "strategy.name" => self.barrett_paper = *v == 1.0,
                 "strategy.paper_spread" => self.paper_spread = (0.5 * *v as f32).to_radians(),
+                "protocol.approach" => self.guarded = *v == 1.0,
                 _ => {}
             }
         }
@@ -243,6 +247,7 @@ impl TrialContext {
         record.n_objects = scene.spec.n_objects;
         let env = envelope(&hand);
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
+        world.guard = settings.guarded.then(|| hand.guard_force());
         let mut rng = Rng::new(spec.seed);
         let outcome = match spec.cell.protocol {
             Protocol::Opo => run_opo(&mut world, spec, &settings, &env, &mut rng, &mut record),

@@ -93,7 +93,8 @@ pub fn opo_round(
     world.hand.open(opening_for(env, plan, 1.0))?;
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-    let approach_force = world.move_tcp_feeling(target, yaw)?;
+    // a guarded descent stops where fingers land on the pile instead of driving them into it
+    let (approach_force, stopped) = world.move_tcp_guarded(target, yaw, world.guard.unwrap_or(f32::INFINITY))?;
     let t1 = world.time();
     let grasp_depth = world.hand.hand().tcp_pose(world.model(), &world.state).0.z;
     let links = world.hand_bodies();
@@ -136,7 +137,9 @@ pub fn opo_round(
     world.phase = Phase::Hold;
     world.run_until(t3 + HOLD)?;
     let in_hand = held(world.model(), &world.state, world.objects(), &links, rim, counting);
-    let stages = RoundStages { p, approach_force, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
+    // landed: stopped by the guard, or, going straight down, pushed back as hard as the guard
+    let landed = stopped || approach_force > world.shared.hand.params.guard_force();
+    let stages = RoundStages { p, landed, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
 
     let record = RoundRecord {
         round,

@@ -101,6 +101,9 @@ pub struct TrialWorld<'a> {
     /// the phase the protocol is in, and the wall time spent per phase
     pub phase: Phase,
     pub profile: PhaseTimes,
+    /// the descent to a grasp stops once the objects push the hand up with this [N]; `None`:
+    /// it goes to the planned depth (`approach` setting)
+    pub guard: Option<f32>,
     last: HandStatus,
     /// MOG_TRACE_FAST is set: print every body faster than 2 m/s after each step (read once)
     trace_fast: bool,
@@ -113,7 +116,7 @@ impl<'a> TrialWorld<'a> {
         let hand = HandController::new(shared.hand.clone());
         let last = hand.status();
         let trace_fast = std::env::var_os("MOG_TRACE_FAST").is_some();
-        TrialWorld { shared, state, hand, ws, steps: 0, time_limit, phase: Phase::Approach, profile: PhaseTimes::default(), last, trace_fast }
+        TrialWorld { shared, state, hand, ws, steps: 0, time_limit, phase: Phase::Approach, profile: PhaseTimes::default(), guard: None, last, trace_fast }
     }
 
     pub fn model(&self) -> &Model {
@@ -203,18 +206,28 @@ impl<'a> TrialWorld<'a> {
         Ok((start as f64, end as f64))
     }
 
-    /// `move_tcp`, feeling the way: returns the largest contact force between the hand and the
-    /// scene's objects met on the move [N].
-    pub fn move_tcp_feeling(&mut self, position: Vec3, yaw: f32) -> Result<f32, Interrupt> {
+    /// A guarded descent (the arm's force-limited move): towards `position` at the arm's
+    /// limits until it arrives or the objects push the hand back up with more than `guard`
+    /// [N] (the vertical part of the force at the wrist), where the arm stops at once. Returns the largest such force met and
+    /// whether the guard stopped the move.
+    pub fn move_tcp_guarded(&mut self, position: Vec3, yaw: f32, guard: f32) -> Result<(f32, bool), Interrupt> {
         let now = self.state.time as f32;
         let (_, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), None, now)?;
         let half_step = 0.5 * self.model().settings.dt as f64;
         let mut most = 0.0f32;
         while self.state.time + half_step < end as f64 {
             self.step()?;
-            most = most.max(self.hand_object_force());
+            // the wrist feels the objects push back against the descent
+            let force = self.hand_object_force().z;
+            most = most.max(force);
+            if force > guard {
+                self.hand.stop_arm();
+                // one step for the palm to take the stop
+                self.step()?;
+                return Ok((most, true));
+            }
         }
-        Ok(most)
+        Ok((most, false))
     }
 
     /// The hand's bodies: its links and its palm.
@@ -222,21 +235,26 @@ impl<'a> TrialWorld<'a> {
         self.shared.hand.links.iter().map(|l| l.body).chain(std::iter::once(self.shared.hand.palm)).collect()
     }
 
-    /// Total contact normal force between the hand and the scene's objects in the last
-    /// sub-step [N].
-    pub fn hand_object_force(&self) -> f32 {
+    /// The contact force the scene's objects put on the hand in the last sub-step, summed as
+    /// a vector [N]: what a force sensor at the wrist reads (less the hand's own weight).
+    pub fn hand_object_force(&self) -> Vec3 {
         let object = |b: &BodyId| self.objects().binary_search(b).is_ok();
         let hand = self.hand_bodies();
         let h = self.model().settings.substep_dt();
-        let impulse: f32 = self
-            .state
-            .manifolds
-            .iter()
-            .filter(|m| (hand.contains(&m.a) && object(&m.b)) || (hand.contains(&m.b) && object(&m.a)))
-            .flat_map(|m| m.points().iter())
-            .map(|p| p.normal_impulse)
-            .sum();
-        impulse / h
+        let mut force = Vec3::ZERO;
+        for m in &self.state.manifolds {
+            // the manifold's normal points from a to b: b is pushed along it, a against it
+            let sign = if hand.contains(&m.b) && object(&m.a) {
+                1.0
+            } else if hand.contains(&m.a) && object(&m.b) {
+                -1.0
+            } else {
+                continue;
+            };
+            let impulse: f32 = m.points().iter().map(|p| p.normal_impulse).sum();
+            force += sign * impulse / h * m.normal;
+        }
+        force
     }
 
     /// The index in the scene (0 .. n_objects) of each of `bodies`, objects of this world.

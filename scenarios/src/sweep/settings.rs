@@ -39,10 +39,13 @@ pub enum Setting {
     BinDepth,
     /// wall height of both bins: the rim [m]
     BinWallHeight,
+    /// how the arm comes down to the grasp: "direct" (to the planned depth, whatever it
+    /// meets) or "guarded" (stops once the objects push back with the arm's `guard_force`)
+    Approach,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 14] = [
+    pub const ALL: [Setting; 15] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -57,6 +60,7 @@ impl Setting {
         Setting::BinWidth,
         Setting::BinDepth,
         Setting::BinWallHeight,
+        Setting::Approach,
     ];
 
     pub fn name(self) -> &'static str {
@@ -75,6 +79,7 @@ impl Setting {
             Setting::BinWidth => "bin_width",
             Setting::BinDepth => "bin_depth",
             Setting::BinWallHeight => "bin_wall_height",
+            Setting::Approach => "approach",
         }
     }
 
@@ -99,6 +104,7 @@ impl Setting {
             Setting::BinWidth => "scene.bin_width",
             Setting::BinDepth => "scene.bin_depth",
             Setting::BinWallHeight => "scene.bin_wall_height",
+            Setting::Approach => "protocol.approach",
         }
     }
 
@@ -112,6 +118,7 @@ impl Setting {
             Setting::Counting => &["supported", "height"],
             Setting::Observation => &["depth", "poses"],
             Setting::Strategy => &["planned", "barrett_paper"],
+            Setting::Approach => &["direct", "guarded"],
             _ => &[],
         }
     }
@@ -137,6 +144,9 @@ impl Setting {
             Setting::BinWidth => "inner floor width (x) of both bins [m], 0.1 to 2 (default 0.30)",
             Setting::BinDepth => "inner floor depth (y) of both bins [m], 0.1 to 2 (default 0.20); the target bin stays 0.25 m beyond the source",
             Setting::BinWallHeight => "wall height of both bins, the rim [m], 0.02 to 0.5 (default 0.10)",
+            Setting::Approach => {
+                "how the arm comes down to the grasp: \"direct\" (default: to the planned depth, whatever it meets) or \"guarded\" (the arm's force-limited move: it stops once the objects push the hand back up with the arm's guard_force, data/hands/*.toml)"
+            }
         }
     }
 
@@ -188,7 +198,7 @@ impl Setting {
                 toml::Value::Integer(i) => Err(format!("n_objects = {i} must be between 1 and 10000")),
                 _ => Err(format!("n_objects must be an integer, not {}", value.type_str())),
             },
-            Setting::Counting | Setting::Observation | Setting::Strategy => {
+            Setting::Counting | Setting::Observation | Setting::Strategy | Setting::Approach => {
                 let choices = self.choices();
                 let quoted = choices.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(" or ");
                 match value.as_str() {
