@@ -181,10 +181,10 @@ pub enum RoundFailure {
     /// the guarded descent stopped on them above the grasp depth (`approach = "guarded"`), or
     /// a direct one met them with more than the arm's `guard_force` pushing it back up
     ApproachBlocked,
-    /// the close gripped nothing
+    /// the fingers closed without pressing on any object
     ClosedOnNothing,
-    /// fewer than p gripped at the end of the close, and an object gripped when the fingers
-    /// first stalled had left by then
+    /// fewer than p gripped at the end of the close, and an object the fingers pressed on
+    /// while closing had left by then
     SqueezedOut,
     /// fewer than p gripped at the end of the close, none lost during it: the grasp took too
     /// few

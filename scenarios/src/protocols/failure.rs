@@ -1,6 +1,7 @@
 //! Why a round missed: the hand's grip at each stage of the round, reduced to one
-//! `RoundFailure`. The stages are the moment the close first stalls (`at_contact`), the end of
-//! the close and any re-grasp (`at_close`, both the objects a link presses on), the end of the
+//! `RoundFailure`. The stages are the close up to its first stall (`at_contact`: every object
+//! a link pressed on in any step of it), the end of the close and any re-grasp (`at_close`:
+//! the objects the links press on then), the end of the
 //! lift (`after_lift`) and the end of the hold (`after_hold`, the round's count, both by the
 //! trial's counting rule), and whether the hand came down on the objects in the descent.
 //!

@@ -102,6 +102,7 @@ pub fn opo_round(
 
     // grasp (and re-grasp)
     world.phase = Phase::Grasp;
+    world.touched = Some(Vec::new());
     if plan.stepping {
         world.hand.step_close(SteppingRoutine::default(), rng.next_u64())?;
     } else {
@@ -115,7 +116,8 @@ pub fn opo_round(
         world.move_tcp(at, yaw)?;
     }
     world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
-    let at_contact = gripped(world);
+    let touched = world.touched.take().unwrap_or_default();
+    let at_contact = world.object_indices(&touched);
     if plan.regrasp {
         // open slightly and close again: loose extras fall away
         world.hand.open(opening_for(env, plan, REGRASP_OPENING))?;

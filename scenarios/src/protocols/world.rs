@@ -104,6 +104,9 @@ pub struct TrialWorld<'a> {
     /// the descent to a grasp stops once the objects push the hand up with this [N]; `None`:
     /// it goes to the planned depth (`approach` setting)
     pub guard: Option<f32>,
+    /// while `Some`, every object a hand link presses on in any step is added (sorted): what
+    /// the fingers met during a close
+    pub touched: Option<Vec<BodyId>>,
     last: HandStatus,
     /// MOG_TRACE_FAST is set: print every body faster than 2 m/s after each step (read once)
     trace_fast: bool,
@@ -116,7 +119,20 @@ impl<'a> TrialWorld<'a> {
         let hand = HandController::new(shared.hand.clone());
         let last = hand.status();
         let trace_fast = std::env::var_os("MOG_TRACE_FAST").is_some();
-        TrialWorld { shared, state, hand, ws, steps: 0, time_limit, phase: Phase::Approach, profile: PhaseTimes::default(), guard: None, last, trace_fast }
+        TrialWorld {
+            shared,
+            state,
+            hand,
+            ws,
+            steps: 0,
+            time_limit,
+            phase: Phase::Approach,
+            profile: PhaseTimes::default(),
+            guard: None,
+            touched: None,
+            last,
+            trace_fast,
+        }
     }
 
     pub fn model(&self) -> &Model {
@@ -136,6 +152,15 @@ impl<'a> TrialWorld<'a> {
         self.steps += 1;
         if self.trace_fast {
             self.print_fast_bodies();
+        }
+        if self.touched.is_some() {
+            let now = super::count::touching_hand(&self.state, self.objects(), &self.hand_bodies());
+            let touched = self.touched.as_mut().expect("checked above");
+            for b in now {
+                if let Err(at) = touched.binary_search(&b) {
+                    touched.insert(at, b);
+                }
+            }
         }
         self.profile.phases[self.phase as usize] += clock.elapsed().as_secs_f64();
         if !self.state.status.is_running() {
