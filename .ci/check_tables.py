@@ -64,7 +64,7 @@ def declared_columns():
             current = heading.group(1)
             tables[current] = []
             continue
-        row = re.match(r"\| `(\w+)` \| (\w+) \|", line)
+        row = re.match(r"\| `(\w+)` \| ([\w<>]+) \|", line)
         if row and current:
             tables[current].append((row.group(1), row.group(2)))
     if set(tables) != {"trials", "rounds", "summary"}:

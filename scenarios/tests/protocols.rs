@@ -304,3 +304,19 @@ fn a_guarded_descent_stops_above_the_grasp_only_where_the_pile_pushes_back() {
     assert_eq!(rounds, 12);
     assert!(stopped > 0, "no guarded descent stopped on the pile in 6 trials");
 }
+
+/// A trial whose scene cannot be built (an object the catalogue does not have, reached past
+/// the sweep's checks) is `setup_failed` with the reason in `message`, its strategy column
+/// left alone, and it is left out of the metrics.
+#[test]
+fn a_trial_that_cannot_be_set_up_says_why_and_is_left_out_of_the_metrics() {
+    use scenarios::metrics::{cell_metrics, counts};
+    let ctx = TrialContext::new();
+    let r = run(&ctx, &spec("robotiq_2f85", "cube_xl", Scenario::Pile, Protocol::Opo, 1, 0));
+    assert_eq!(r.status, TrialStatus::SetupFailed, "{r:?}");
+    assert!(r.message.contains("cube_xl"), "the message names what failed: {}", r.message);
+    assert!(!r.strategy.contains("setup"), "the strategy column is not a message: {}", r.strategy);
+    assert!(!counts(&r));
+    let m = cell_metrics(&[r], None);
+    assert_eq!((m.n_total, m.excluded), (0, 1));
+}

@@ -2,14 +2,17 @@
 //!
 //! 1. collide: broad phase, narrow phase, contact cache (`collide`)
 //! 2. wake islands that something moving touches (`sleep`)
-//! 3. prepare: hot body records and contact constraints
+//! 3. prepare: hot body records (angular velocities through the implicit gyroscopic step,
+//!    `integrate::gyroscopic`) and contact constraints
 //! 4. per sub-step: integrate velocities, warm start, solve with bias, integrate positions,
 //!    relax without bias
 //! 5. restitution, store impulses, write poses back
 //! 6. sleep islands at rest, check for divergence
 //!
 //! `step(model, state, workspace)` reads the shared model, writes only the world's state, and
-//! uses the workspace as scratch that any world may reuse.
+//! uses the workspace as scratch that any world may reuse: nothing in it survives from one
+//! step to the next that could change a result (`tests/determinism.rs` checks every shape
+//! pair on a used and a fresh workspace).
 
 mod check;
 mod integrate;
