@@ -159,7 +159,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
         contact_wide::warm_start(&ws.wide_contacts, &mut ws.bodies);
         contact::warm_start(&ws.contacts, &mut ws.bodies);
         solve_all::<true>(ws, &contact_step, joint_soft);
-        integrate_positions(&mut ws.bodies, h);
+        integrate_positions(&mut ws.bodies, h, integrate::MAX_ROTATION_PER_STEP / settings.substeps as f32);
         solve_all::<false>(ws, &contact_step, joint_soft);
     }
     contact_wide::apply_restitution(&contact_step, &mut ws.wide_contacts, &mut ws.bodies);
