@@ -336,3 +336,28 @@ impl TrialRecord {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Counts are kept in arrays indexed by a status's or failure's place in `ALL`: the two
+    /// orders must agree, and every name must read back.
+    #[test]
+    fn statuses_and_failures_are_indexed_by_their_place_in_all() {
+        for (i, s) in TrialStatus::ALL.into_iter().enumerate() {
+            assert_eq!(s.index(), i, "{s}");
+            assert_eq!(TrialStatus::from_name(s.name()), Some(s));
+        }
+        for (i, f) in RoundFailure::ALL.into_iter().enumerate() {
+            assert_eq!(f as usize, i, "{f}");
+            assert_eq!(RoundFailure::from_name(f.name()), Some(f));
+        }
+        let mut counts = StatusCounts::default();
+        counts.add(TrialStatus::HandError);
+        counts.add(TrialStatus::Ok);
+        counts.add(TrialStatus::HandError);
+        assert_eq!(counts.text(), "1 ok, 2 hand_error");
+        assert_eq!(counts.total(), 3);
+    }
+}
