@@ -111,7 +111,7 @@ table! {
         pushes: u32 [""],
         /// the round returned excess objects from the target bin (APT)
         returning: bool [""],
-        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p gripped when the close ended, after the hand came down on objects: a guarded descent stopped on them, or a direct one was pushed back up with more than the arm's `guard_force`), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
+        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p held, and the hand came down on objects: a guarded descent stopped on them, or a direct one was pushed back up with more than the arm's `guard_force`), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
         failure: &'static str [""],
         /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
         held: Vec<u32> [""],

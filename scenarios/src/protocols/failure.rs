@@ -5,10 +5,11 @@
 //! lift (`after_lift`) and the end of the hold (`after_hold`, the round's count, both by the
 //! trial's counting rule), and whether the hand came down on the objects in the descent.
 //!
-//! The first stage that falls short names the failure: a round that gripped fewer than p at
-//! the end of the close failed in the approach or the close (blocked by what it landed on,
-//! closed on nothing, squeezed objects out, or reached too few); one that gripped enough lost
-//! them in the lift or the hold.
+//! The first stage that falls short names the failure: a round whose hand came down on the
+//! objects failed in the approach (on a direct descent the pads then press on whatever they
+//! crushed, which says nothing of a grasp); one that gripped fewer than p at the end of the
+//! close failed in the close (closed on nothing, squeezed objects out, or reached too few);
+//! one that gripped enough lost them in the lift or the hold.
 
 use crate::trial::RoundFailure;
 
@@ -35,10 +36,13 @@ impl RoundStages {
         if q > p {
             return RoundFailure::ExtraObjects;
         }
+        // a hand that came down on the objects failed there, whatever its fingers pressed on
+        // afterwards: driven on into the pile, the pads grip what they crushed under them
+        if self.landed {
+            return RoundFailure::ApproachBlocked;
+        }
         if self.at_close.len() < p {
-            if self.landed {
-                RoundFailure::ApproachBlocked
-            } else if self.at_close.is_empty() && self.at_contact.is_empty() {
+            if self.at_close.is_empty() && self.at_contact.is_empty() {
                 RoundFailure::ClosedOnNothing
             } else if self.at_contact.iter().any(|o| !self.at_close.contains(o)) {
                 RoundFailure::SqueezedOut
@@ -73,8 +77,11 @@ mod tests {
             (stages(2, false, &[1], &[1], &[1], &[1]), TooFew),
             (stages(2, false, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
             (stages(2, false, &[1, 2], &[1, 2], &[1, 2], &[2]), DroppedInHold),
-            // a landing that still gripped enough is not the reason
-            (stages(2, true, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
+            // a landing is the reason even when the fingers then pressed on enough
+            (stages(2, true, &[1, 2], &[1, 2], &[1], &[1]), ApproachBlocked),
+            (stages(2, false, &[1, 2], &[1, 2], &[1], &[1]), DroppedInLift),
+            // and not when the round held p all the same
+            (stages(2, true, &[1, 2], &[1, 2], &[1, 2], &[1, 2]), None),
         ];
         for (s, expected) in cases {
             assert_eq!(s.failure(), expected, "{s:?}");
