@@ -173,7 +173,7 @@ fn main() {
         world.move_tcp(Vec3::new(target.x, target.y, 0.25), yaw).unwrap();
         let t = world.time();
         world.run_until(t + 3.0).unwrap();
-        let links: Vec<engine::BodyId> = world.shared.hand.links.iter().map(|l| l.body).chain(std::iter::once(world.shared.hand.palm)).collect();
+        let links = world.shared.hand_bodies.clone();
         let n = held(world.model(), &world.state, world.objects(), &links, 0.1, Counting::Supported).len();
         println!("  cube was at {:.3},{:.3}", o.position.x, o.position.y);
         println!("trial {trial}: grip {g:?} held {n} feasible {} predicted {}", plan.feasible, plan.predicted);

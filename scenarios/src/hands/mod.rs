@@ -134,12 +134,7 @@ impl HandParams {
         }
     }
 
-    /// Default limits of TCP moves (the arm's).
-    /// The arm's guarded-move stop force [N] (`[arm] guard_force`).
-    pub fn guard_force(&self) -> f32 {
-        self.arm().guard_force
-    }
-
+    /// The `[arm]` the hand is mounted on.
     fn arm(&self) -> &params::ArmParams {
         match self {
             HandParams::Robotiq2f85(p) => &p.arm,
@@ -148,12 +143,14 @@ impl HandParams {
         }
     }
 
+    /// Default limits of TCP moves (the arm's).
     pub fn arm_limits(&self) -> MotionLimits {
-        match self {
-            HandParams::Robotiq2f85(p) => p.arm.limits(),
-            HandParams::BarrettBh8(p) => p.arm.limits(),
-            HandParams::SoftHand2(p) => p.arm.limits(),
-        }
+        self.arm().limits()
+    }
+
+    /// The arm's guarded-move stop force [N] (`[arm] guard_force`).
+    pub fn guard_force(&self) -> f32 {
+        self.arm().guard_force
     }
 
     /// Adds the hand, fully open, with its TCP at the given pose; bodies are named

@@ -55,11 +55,10 @@ pub fn held(model: &Model, state: &State, objects: &[BodyId], links: &[BodyId], 
 pub fn carried(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyId> {
     let is_object = |b: BodyId| objects.binary_search(&b).is_ok();
     let is_link = |b: BodyId| links.contains(&b);
-    let touching = carries_load;
     let mut supported: Vec<BodyId> = Vec::new();
     let mut queue: VecDeque<BodyId> = VecDeque::new();
     for m in &state.manifolds {
-        if !touching(m) {
+        if !carries_load(m) {
             continue;
         }
         for (x, y) in [(m.a, m.b), (m.b, m.a)] {
@@ -71,7 +70,7 @@ pub fn carried(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyI
     }
     while let Some(o) = queue.pop_front() {
         for m in state.manifolds.iter().filter(|m| m.a == o || m.b == o) {
-            if !touching(m) {
+            if !carries_load(m) {
                 continue;
             }
             let other = if m.a == o { m.b } else { m.a };

@@ -13,8 +13,7 @@ mod round;
 mod runner;
 mod world;
 
-pub use count::{carried, held, touching_hand, Counting};
-pub use failure::RoundStages;
+pub use count::{held, Counting};
 pub use round::{keep_plan, opening_for, opo_round, transfer, Relook, HOLD};
 pub use runner::ProtocolRunner;
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
@@ -247,7 +246,7 @@ impl TrialContext {
         record.n_objects = scene.spec.n_objects;
         let env = envelope(&hand);
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
-        world.guard = settings.guarded.then(|| hand.guard_force());
+        world.guarded = settings.guarded;
         let mut rng = Rng::new(spec.seed);
         let outcome = match spec.cell.protocol {
             Protocol::Opo => run_opo(&mut world, spec, &settings, &env, &mut rng, &mut record),

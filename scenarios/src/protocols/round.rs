@@ -94,11 +94,12 @@ pub fn opo_round(
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
     // a guarded descent stops where fingers land on the pile instead of driving them into it
-    let (approach_force, stopped) = world.move_tcp_guarded(target, yaw, world.guard.unwrap_or(f32::INFINITY))?;
+    let guard = world.shared.hand.params.guard_force();
+    let approach_force = world.move_tcp_guarded(target, yaw, if world.guarded { guard } else { f32::INFINITY })?;
     let t1 = world.time();
     let grasp_depth = world.hand.hand().tcp_pose(world.model(), &world.state).0.z;
-    let links = world.hand_bodies();
-    let gripped = |world: &TrialWorld| world.object_indices(&touching_hand(&world.state, world.objects(), &links));
+    let links = &world.shared.hand_bodies;
+    let gripped = |world: &TrialWorld| world.object_indices(&touching_hand(&world.state, world.objects(), links));
 
     // grasp (and re-grasp)
     world.phase = Phase::Grasp;
@@ -133,14 +134,14 @@ pub fn opo_round(
     let lift = Vec3::new(at.x, at.y, rim + LIFT_ABOVE_RIM);
     world.move_tcp(lift, yaw)?;
     let t3 = world.time();
-    let after_lift = world.object_indices(&held(world.model(), &world.state, world.objects(), &links, rim, counting));
+    let after_lift = world.object_indices(&held(world.model(), &world.state, world.objects(), links, rim, counting));
 
     // hold, then count
     world.phase = Phase::Hold;
     world.run_until(t3 + HOLD)?;
-    let in_hand = held(world.model(), &world.state, world.objects(), &links, rim, counting);
+    let in_hand = held(world.model(), &world.state, world.objects(), links, rim, counting);
     // landed: stopped by the guard, or, going straight down, pushed back as hard as the guard
-    let landed = stopped || approach_force > world.shared.hand.params.guard_force();
+    let landed = approach_force > guard;
     let stages = RoundStages { p, landed, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
 
     let record = RoundRecord {

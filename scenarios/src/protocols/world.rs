@@ -18,6 +18,8 @@ pub struct TrialModel {
     pub model: Arc<Model>,
     pub scene: SceneBodies,
     pub hand: Arc<HandBodies>,
+    /// the hand's links and its palm: what touches the objects
+    pub hand_bodies: Vec<BodyId>,
     pub layout: Layout,
     /// the TCP's start pose, where every round begins and ends
     pub home: (Vec3, Quat),
@@ -32,7 +34,8 @@ impl TrialModel {
         let bodies = scene.add_to(&mut builder);
         let hand_bodies = hand.add_to(&mut builder, home.0, home.1, HAND_GROUP);
         let model = builder.build().map_err(|e| format!("trial model: {e}"))?;
-        Ok(TrialModel { model: Arc::new(model), scene: bodies, hand: Arc::new(hand_bodies), layout, home })
+        let touching: Vec<BodyId> = hand_bodies.links.iter().map(|l| l.body).chain(std::iter::once(hand_bodies.palm)).collect();
+        Ok(TrialModel { model: Arc::new(model), scene: bodies, hand: Arc::new(hand_bodies), hand_bodies: touching, layout, home })
     }
 }
 
@@ -101,9 +104,9 @@ pub struct TrialWorld<'a> {
     /// the phase the protocol is in, and the wall time spent per phase
     pub phase: Phase,
     pub profile: PhaseTimes,
-    /// the descent to a grasp stops once the objects push the hand up with this [N]; `None`:
-    /// it goes to the planned depth (`approach` setting)
-    pub guard: Option<f32>,
+    /// the descent to a grasp stops once the objects push the hand up with the arm's
+    /// `guard_force`; otherwise it goes to the planned depth (`approach` setting)
+    pub guarded: bool,
     /// while `Some`, every object a hand link presses on in any step is added (sorted): what
     /// the fingers met during a close
     pub touched: Option<Vec<BodyId>>,
@@ -128,7 +131,7 @@ impl<'a> TrialWorld<'a> {
             time_limit,
             phase: Phase::Approach,
             profile: PhaseTimes::default(),
-            guard: None,
+            guarded: false,
             touched: None,
             last,
             trace_fast,
@@ -153,10 +156,8 @@ impl<'a> TrialWorld<'a> {
         if self.trace_fast {
             self.print_fast_bodies();
         }
-        if self.touched.is_some() {
-            let now = super::count::touching_hand(&self.state, self.objects(), &self.hand_bodies());
-            let touched = self.touched.as_mut().expect("checked above");
-            for b in now {
+        if let Some(touched) = self.touched.as_mut() {
+            for b in super::count::touching_hand(&self.state, &self.shared.scene.objects, &self.shared.hand_bodies) {
                 if let Err(at) = touched.binary_search(&b) {
                     touched.insert(at, b);
                 }
@@ -233,9 +234,9 @@ impl<'a> TrialWorld<'a> {
 
     /// A guarded descent (the arm's force-limited move): towards `position` at the arm's
     /// limits until it arrives or the objects push the hand back up with more than `guard`
-    /// [N] (the vertical part of the force at the wrist), where the arm stops at once. Returns the largest such force met and
-    /// whether the guard stopped the move.
-    pub fn move_tcp_guarded(&mut self, position: Vec3, yaw: f32, guard: f32) -> Result<(f32, bool), Interrupt> {
+    /// [N] (the vertical part of the force at the wrist), where the arm stops at once.
+    /// Returns the largest such force met (above `guard` exactly when the guard stopped it).
+    pub fn move_tcp_guarded(&mut self, position: Vec3, yaw: f32, guard: f32) -> Result<f32, Interrupt> {
         let now = self.state.time as f32;
         let (_, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), None, now)?;
         let half_step = 0.5 * self.model().settings.dt as f64;
@@ -249,22 +250,17 @@ impl<'a> TrialWorld<'a> {
                 self.hand.stop_arm();
                 // one step for the palm to take the stop
                 self.step()?;
-                return Ok((most, true));
+                return Ok(most);
             }
         }
-        Ok((most, false))
-    }
-
-    /// The hand's bodies: its links and its palm.
-    pub fn hand_bodies(&self) -> Vec<BodyId> {
-        self.shared.hand.links.iter().map(|l| l.body).chain(std::iter::once(self.shared.hand.palm)).collect()
+        Ok(most)
     }
 
     /// The contact force the scene's objects put on the hand in the last sub-step, summed as
     /// a vector [N]: what a force sensor at the wrist reads (less the hand's own weight).
     pub fn hand_object_force(&self) -> Vec3 {
         let object = |b: &BodyId| self.objects().binary_search(b).is_ok();
-        let hand = self.hand_bodies();
+        let hand = &self.shared.hand_bodies;
         let h = self.model().settings.substep_dt();
         let mut force = Vec3::ZERO;
         for m in &self.state.manifolds {

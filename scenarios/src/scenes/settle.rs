@@ -6,8 +6,8 @@
 //!   have moved slower than its sleep speeds for `time_to_sleep`);
 //! - quiet: for `quiet_time`, the objects' kinetic energy has stayed below `0.5 M v_rest^2`
 //!   (M their total mass, `v_rest` the rest speed: "as if every object crept at `v_rest`")
-//!   and no object's centre has moved faster than `v_rest`: the energy alone let one cube of a 30-cube pile topple at
-//!   sqrt(30) v_rest, and go on toppling when a trial woke it;
+//!   and no object's centre has moved faster than `v_rest`: the energy alone let one cube
+//!   of a 30-cube pile topple at sqrt(30) v_rest, and go on toppling when a trial woke it;
 //! - still: for twice `quiet_time`, no object's centre of mass has moved more than
 //!   `rest_drift` from where it was at the start of that time (long enough that an object
 //!   beginning to topple moves further). This catches the object that jitters or wobbles in

@@ -83,9 +83,6 @@ impl RunOptions {
 pub struct StopFlag(pub Arc<AtomicUsize>);
 
 impl StopFlag {
-    pub fn raise(&self, why: usize) {
-        self.0.store(why.max(1), Ordering::SeqCst);
-    }
     /// what raised it (a signal number), `None` while it is down
     pub fn raised(&self) -> Option<usize> {
         match self.0.load(Ordering::SeqCst) {
@@ -285,8 +282,8 @@ fn run_shard<R: TrialRunner>(
                         return;
                     }
                 };
+                let halt = || shared.abort.load(Ordering::Relaxed) || stop.raised().is_some();
                 loop {
-                    let halt = || shared.abort.load(Ordering::Relaxed) || stop.raised().is_some();
                     let j = shared.next.fetch_add(1, Ordering::Relaxed);
                     if j >= total || halt() {
                         return;
