@@ -11,10 +11,11 @@ use std::time::Instant;
 use engine::Workspace;
 use rayon::prelude::*;
 use scenarios::hands::HandParams;
+use scenarios::params::{SettingValue, TrialParams};
 use scenarios::protocols::{Phase, PhaseTimes, TrialContext};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
-fn specs(hand: &str, protocol: Protocol, scenario: Scenario, target: u32, trials: u32, overrides: &[(String, f64)]) -> Vec<TrialSpec> {
+fn specs(hand: &str, protocol: Protocol, scenario: Scenario, target: u32, trials: u32, params: &TrialParams) -> Vec<TrialSpec> {
     (0..trials)
         .map(|trial| TrialSpec {
             trial_id: trial as u64,
@@ -22,7 +23,7 @@ fn specs(hand: &str, protocol: Protocol, scenario: Scenario, target: u32, trials
             trial,
             seed: 99 + trial as u64,
             scene_seed: scene_seed(5, "cube_m_s", scenario, trial),
-            overrides: overrides.to_vec(),
+            params: params.clone(),
         })
         .collect()
 }
@@ -41,10 +42,10 @@ fn main() {
         "hand", "cell", "sim s", "trials/s", "trials/s", "scaling", "setup", "approach", "grasp", "lift", "hold", "transfer"
     );
     println!("{:<13} {:<14} {:>7} {:>9} {:>9} {:>8} |", "", "", "/trial", "1 thread", "all", "");
-    let few = vec![("scene.n_objects".to_string(), 6.0)];
-    let cells: [(&str, Protocol, Scenario, u32, &[(String, f64)]); 3] = [
-        ("opo p=2 pile", Protocol::Opo, Scenario::Pile, 2, &[]),
-        ("apt 5 surface", Protocol::Apt, Scenario::Surface, 5, &[]),
+    let (none, few) = (TrialParams::default(), TrialParams::of(&[SettingValue::NObjects(6)]));
+    let cells: [(&str, Protocol, Scenario, u32, &TrialParams); 3] = [
+        ("opo p=2 pile", Protocol::Opo, Scenario::Pile, 2, &none),
+        ("apt 5 surface", Protocol::Apt, Scenario::Surface, 5, &none),
         ("pta surface n6", Protocol::Pta, Scenario::Surface, 0, &few),
     ];
     for hand in &hands {
@@ -52,10 +53,10 @@ fn main() {
             println!("{hand:<13} skipped: {e}");
             continue;
         }
-        for (label, protocol, scenario, target, overrides) in cells {
+        for (label, protocol, scenario, target, params) in cells {
             // the softhand2 baseline is for surfaces (SPEC 6): its OPO cell runs on one
             let (label, scenario) = if hand == "softhand2" && scenario == Scenario::Pile { ("opo p=2 surface", Scenario::Surface) } else { (label, scenario) };
-            let list = specs(hand, protocol, scenario, target, trials, overrides);
+            let list = specs(hand, protocol, scenario, target, trials, params);
             // one thread, fresh caches: settling counts, as in a sweep's first pass
             let ctx = TrialContext::new();
             let mut ws = Workspace::new();

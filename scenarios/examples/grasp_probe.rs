@@ -1,7 +1,7 @@
 //! Probes single-object grasps on surface scenes with a hand-set TCP height, yaw offset and
 //! Barrett spread: `grasp_probe HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`
 //! (DZ: the TCP's height above the object's centre [m]; a SPREAD other than 0 replaces the
-//! plan's). Env: `SET=` overrides as in one_trial (`SET=strategy.name=1` plans with
+//! plan's). Env: `SET=` settings as in one_trial (`SET=strategy=barrett_paper` plans with
 //! `barrett_paper`), `TRIPOD=1` a tripod opening, `FORCE=1` the force-capped
 //! close instead of the stepping routine, `RECORD=1` prints each round's record, `TRACE=1`
 //! traces the links (`STEPSEED=` seeds its stepping routine).
@@ -42,10 +42,10 @@ fn main() {
             trial,
             seed: seed0 + trial as u64,
             scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
-            // SET="scene.bin_width=0.6": settings as in one_trial
-            overrides: probe_support::overrides_from_env(),
+            // SET="bin_width=0.6": settings as in one_trial
+            params: probe_support::params_from_env(),
         };
-        let mut settings = TrialSettings::default().apply(&spec.overrides);
+        let mut settings = TrialSettings::default().with_params(&spec.params);
         if let Ok(n) = std::env::var("N") {
             settings.n_objects = n.parse().unwrap();
         }

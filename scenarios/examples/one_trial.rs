@@ -1,5 +1,5 @@
 //! Runs trials and prints their records: `cargo run --release -p scenarios --example one_trial -- HAND OBJECT SCENARIO PROTOCOL TARGET TRIALS`
-//! Env: `SET="scene.n_objects=6,strategy.name=1"` overrides; `SEEDS=test` takes the seeds of
+//! Env: `SET="n_objects=6,strategy=barrett_paper"` settings; `SEEDS=test` takes the seeds of
 //! `tests/protocols.rs` (else the probes' seeds), `SEEDS=5000:13` trial seeds from 5000 and
 //! scenes of sweep seed 13.
 mod probe_support;
@@ -16,7 +16,7 @@ fn main() {
     let ctx = TrialContext::new();
     let mut ws = engine::Workspace::new();
     let scenario = Scenario::from_name(&scenario).unwrap();
-    let overrides = probe_support::overrides_from_env();
+    let params = probe_support::params_from_env();
     let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
     // SEEDS=FIRST:SWEEP: trial seeds from FIRST, scenes from sweep seed SWEEP
     let given = std::env::var("SEEDS").ok().and_then(|s| s.split_once(':').map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap())));
@@ -29,7 +29,7 @@ fn main() {
             trial,
             seed: seed0 + trial as u64,
             scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
-            overrides: overrides.clone(),
+            params: params.clone(),
         };
         let r = ctx.run(&spec, &mut ws);
         if r.success {

@@ -26,7 +26,7 @@ fn main() {
             trial,
             seed: 1000 + trial as u64 + sweep * 100000,
             scene_seed: scene_seed(sweep, &object, Scenario::Surface, trial),
-            overrides: vec![],
+            params: Default::default(),
         };
         let mut settings = TrialSettings::default();
         settings.n_objects = n;

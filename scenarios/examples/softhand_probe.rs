@@ -29,7 +29,7 @@ fn main() {
             trial,
             seed: 1000 + trial as u64,
             scene_seed: scene_seed(7, &object, Scenario::Surface, trial),
-            overrides: vec![],
+            params: Default::default(),
         };
         let mut settings = TrialSettings::default();
         settings.n_objects = env("N", 1.0) as u32;

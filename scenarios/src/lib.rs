@@ -9,6 +9,7 @@ pub mod hands;
 pub mod metrics;
 pub mod objects;
 pub mod output;
+pub mod params;
 pub mod protocols;
 pub mod report;
 pub mod rng;

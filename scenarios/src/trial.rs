@@ -5,6 +5,10 @@
 
 use std::fmt;
 
+use crate::params::TrialParams;
+use crate::protocols::Counting;
+use crate::strategies::ObservationKind;
+
 /// The three protocols of SPEC section 2.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Protocol {
@@ -31,7 +35,8 @@ impl Protocol {
 }
 
 /// The two scenarios of SPEC section 1.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Scenario {
     /// objects dropped into the source bin and settled into a heap
     Pile,
@@ -63,8 +68,8 @@ pub struct CellKey {
     pub target: u32,
 }
 
-/// Everything one trial needs: its cell, its index in the cell, its seed, and the settings
-/// the sweep overrides (documented names, values as text, applied in order).
+/// Everything one trial needs: its cell, its index in the cell, its seeds, and the
+/// parameters the sweep sets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialSpec {
     pub trial_id: u64,
@@ -77,7 +82,7 @@ pub struct TrialSpec {
     /// object, scenario and trial index, so that every hand meets the same scenes (and a
     /// settled scene is shared by all of them)
     pub scene_seed: u64,
-    pub overrides: Vec<(String, f64)>,
+    pub params: TrialParams,
 }
 
 /// The scene seed of trial `trial` of an (object, scenario) in a sweep seeded `sweep_seed`.
@@ -275,11 +280,12 @@ pub struct RoundRecord {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialRecord {
     pub spec: TrialSpec,
-    pub strategy: String,
-    /// which rule counted q: "supported" (SPEC) or "height" (the lab's)
-    pub counting: String,
-    /// what the strategy observed: "depth" or "poses"
-    pub observation: String,
+    /// the strategy that ran (`Strategy::name`); empty when none did
+    pub strategy: &'static str,
+    /// which rule counted q
+    pub counting: Counting,
+    /// what the strategy observed
+    pub observation: ObservationKind,
     pub n_objects: u32,
     /// OPO: objects held; APT, PTA: objects delivered to the target bin
     pub q: u32,
@@ -309,10 +315,10 @@ pub struct TrialRecord {
 
 impl TrialRecord {
     /// A record with nothing done yet: zeros, no rounds, the given status.
-    pub fn empty(spec: TrialSpec, counting: String, observation: String, status: TrialStatus) -> TrialRecord {
+    pub fn empty(spec: TrialSpec, counting: Counting, observation: ObservationKind, status: TrialStatus) -> TrialRecord {
         TrialRecord {
             spec,
-            strategy: String::new(),
+            strategy: "",
             counting,
             observation,
             n_objects: 0,

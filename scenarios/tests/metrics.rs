@@ -1,6 +1,8 @@
 //! The metrics of SPEC section 3 against values worked out by hand.
 
 use scenarios::metrics::{self, cell_metrics, mean_t, objects_to_move, wilson, SopCalibration, TrialOutcome, Z95};
+use scenarios::protocols::Counting;
+use scenarios::strategies::ObservationKind;
 use scenarios::trial::{CellKey, Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 fn cell(protocol: Protocol, target: u32) -> CellKey {
@@ -40,10 +42,10 @@ fn trial(cell: &CellKey, i: u32, rounds: Vec<RoundRecord>, success: bool, feasib
     let t_opo: f64 = rounds.iter().map(|r| r.t_opo).sum();
     let t_transfer: f64 = rounds.iter().map(|r| r.t_transfer).sum();
     TrialRecord {
-        spec: TrialSpec { trial_id: i as u64, cell: cell.clone(), trial: i, seed: i as u64, scene_seed: i as u64, overrides: vec![] },
-        strategy: "test".into(),
-        counting: "supported".into(),
-        observation: "poses".into(),
+        spec: TrialSpec { trial_id: i as u64, cell: cell.clone(), trial: i, seed: i as u64, scene_seed: i as u64, params: Default::default() },
+        strategy: "test",
+        counting: Counting::Supported,
+        observation: ObservationKind::Poses,
         n_objects: 30,
         q,
         success,

@@ -5,6 +5,7 @@ use std::f32::consts::PI;
 
 use engine::{ShapeDef, Vec3};
 use scenarios::objects::{Catalogue, ObjectParams, ObjectSet};
+use scenarios::params::ObjectOverrides;
 
 /// SPEC section 4's table, row by row: name and size as published.
 const SPEC_TABLE: [(&str, &str); 31] = [
@@ -127,7 +128,7 @@ fn volumes_and_masses_by_hand() {
     assert!(close(mass_g("irreg"), 6.970, 1e-3));
     // a density override doubles the mass; the catalogue is untouched
     let o = c.get("cube_m_s").unwrap();
-    let heavy = o.params().apply_overrides(&[("object.density".into(), 2000.0)]).unwrap();
+    let heavy = o.params().with_overrides(&ObjectOverrides { density: Some(2000.0), ..ObjectOverrides::default() }).unwrap();
     assert!(close(o.mass(&heavy) * 1000.0, 85.75, 1e-4));
     assert_eq!(c.get("cube_m_s").unwrap().density, 1000.0);
 }
@@ -150,13 +151,12 @@ fn unknown_names_suggest_the_nearest() {
 #[test]
 fn overrides_are_checked_and_named() {
     let p = Catalogue::builtin().get("cube_m_s").unwrap().params();
-    let q = p.apply_overrides(&[("hand.force".into(), 5.0), ("object.friction".into(), 0.8), ("object.restitution".into(), 0.2)]).unwrap();
-    assert_eq!(q, ObjectParams { density: 1000.0, friction: 0.8, restitution: 0.2 });
-    let e = p.apply_overrides(&[("object.frction".into(), 0.8)]).unwrap_err();
-    assert!(e.contains("did you mean 'object.friction'"), "{e}");
-    let e = p.apply_overrides(&[("object.density".into(), -1.0)]).unwrap_err();
+    let set = |friction, density, restitution| p.with_overrides(&ObjectOverrides { friction, density, restitution });
+    assert_eq!(set(Some(0.8), None, Some(0.2)), Ok(ObjectParams { density: 1000.0, friction: 0.8, restitution: 0.2 }));
+    assert_eq!(set(None, None, None), Ok(p));
+    let e = set(None, Some(-1.0), None).unwrap_err();
     assert!(e.starts_with("object.density: must be positive"), "{e}");
-    assert!(p.apply_overrides(&[("object.restitution".into(), 1.5)]).is_err());
+    assert!(set(None, None, Some(1.5)).unwrap_err().starts_with("object.restitution: must be in [0, 1]"));
 }
 
 #[test]

@@ -14,6 +14,8 @@ use scenarios::rng::Rng;
 use scenarios::scenes::{BinDef, SceneSpec, SettledScene};
 use scenarios::strategies::{perceive, segment, ObjectHint, Observation};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
+use scenarios::params::{SettingValue, TrialParams};
+use scenarios::strategies::ObservationKind;
 
 fn scene(object: &str, scenario: Scenario, seed: u64) -> SettledScene {
     SceneSpec::new(Catalogue::builtin().get(object).unwrap(), scenario, seed).build().unwrap()
@@ -48,7 +50,7 @@ fn surface_scenes_are_counted_and_located() {
             let s = scene(object, Scenario::Surface, seed);
             let (obs, _) = look(&s, seed);
             let t = truth(&s);
-            assert_eq!(obs.kind, "depth");
+            assert_eq!(obs.kind, ObservationKind::Depth);
             exact += (obs.objects.len() == t.len()) as u32;
             for o in &obs.objects {
                 let e = nearest(o.position, &t);
@@ -224,14 +226,14 @@ fn render_and_perceive_cost_a_few_ms() {
     assert!(render + think < 40.0, "{render} + {think} ms");
 }
 
-fn trial(hand: &str, object: &str, scenario: Scenario, target: u32, trial: u32, overrides: Vec<(String, f64)>) -> TrialSpec {
+fn trial(hand: &str, object: &str, scenario: Scenario, target: u32, trial: u32, params: TrialParams) -> TrialSpec {
     TrialSpec {
         trial_id: trial as u64,
         cell: CellKey { protocol: Protocol::Opo, hand: hand.into(), object: object.into(), scenario, target },
         trial,
         seed: 0xdee9 + trial as u64,
         scene_seed: scene_seed(13, object, scenario, trial),
-        overrides,
+        params,
     }
 }
 
@@ -239,18 +241,18 @@ fn trial(hand: &str, object: &str, scenario: Scenario, target: u32, trial: u32, 
 fn trials_planned_from_depth_say_so_and_pick() {
     let ctx = TrialContext::new();
     let mut ws = Workspace::new();
-    let depth = vec![("strategy.observation".to_string(), 0.0)];
+    let depth = TrialParams::of(&[SettingValue::Observation(ObservationKind::Depth)]);
     let mut ok = 0;
     for k in 0..10 {
         let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, k, depth.clone()), &mut ws);
-        assert_eq!(r.observation, "depth");
+        assert_eq!(r.observation, ObservationKind::Depth);
         ok += r.success as u32;
     }
     eprintln!("robotiq_2f85 single picks on cube_m_s surfaces planned from depth: {ok}/10");
     assert!(ok >= 9, "only {ok} of 10 single picks succeeded");
     // poses stay the default, and say so
-    let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, vec![]), &mut ws);
-    assert_eq!(r.observation, "poses");
-    let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, vec![("strategy.observation".into(), 1.0)]), &mut ws);
-    assert_eq!(r.observation, "poses");
+    let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, TrialParams::default()), &mut ws);
+    assert_eq!(r.observation, ObservationKind::Poses);
+    let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, TrialParams::of(&[SettingValue::Observation(ObservationKind::Poses)])), &mut ws);
+    assert_eq!(r.observation, ObservationKind::Poses);
 }

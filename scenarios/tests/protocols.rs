@@ -3,7 +3,9 @@
 //! parallel gripper holds two far more often than four).
 
 use engine::Workspace;
-use scenarios::protocols::TrialContext;
+use scenarios::params::{SettingValue, TrialParams};
+use scenarios::protocols::{Approach, TrialContext};
+use scenarios::strategies::StrategyChoice;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 fn spec(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target: u32, trial: u32) -> TrialSpec {
@@ -13,14 +15,14 @@ fn spec(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target
         trial,
         seed: 0x5eed + trial as u64,
         scene_seed: scene_seed(11, object, scenario, trial),
-        overrides: vec![],
+        params: TrialParams::default(),
     }
 }
 
-/// A single pick of cube_m_s from a 6-cube surface, with further overrides.
-fn sparse_pick(hand: &str, trial: u32, more: &[(&str, f64)]) -> TrialSpec {
+/// A single pick of cube_m_s from a 6-cube surface, with further settings.
+fn sparse_pick(hand: &str, trial: u32, more: &[SettingValue]) -> TrialSpec {
     let mut s = spec(hand, "cube_m_s", Scenario::Surface, Protocol::Opo, 1, trial);
-    s.overrides = std::iter::once(("scene.n_objects".to_string(), 6.0)).chain(more.iter().map(|&(k, v)| (k.to_string(), v))).collect();
+    s.params = TrialParams::of(&[&[SettingValue::NObjects(6)], more].concat());
     s
 }
 
@@ -67,7 +69,7 @@ fn pta_ends_with_the_source_empty_or_says_why() {
     let ctx = TrialContext::new();
     let s = {
         let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
-        s.overrides = vec![("scene.n_objects".into(), 4.0)];
+        s.params = TrialParams::of(&[SettingValue::NObjects(4)]);
         s
     };
     let r = run(&ctx, &s);
@@ -86,7 +88,7 @@ fn cubes_carried_to_the_target_bin_all_count_as_delivered() {
     let ctx = TrialContext::new();
     for trial in 0..4 {
         let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, trial);
-        s.overrides = vec![("scene.n_objects".into(), 6.0)];
+        s.params = TrialParams::of(&[SettingValue::NObjects(6)]);
         let r = run(&ctx, &s);
         let held: u32 = r.round_records.iter().map(|round| round.q).sum();
         assert_eq!(r.q + r.lost, held.min(6), "trial {trial}: {held} carried, {} delivered, {} lost", r.q, r.lost);
@@ -144,15 +146,15 @@ fn a_parallel_gripper_holds_two_far_more_often_than_four() {
 #[test]
 fn the_lab_barrett_routine_runs_as_its_own_strategy() {
     let ctx = TrialContext::new();
-    let picks = |overrides: &[(&str, f64)]| -> Vec<TrialRecord> { (0..20).map(|t| run(&ctx, &sparse_pick("barrett_bh8", t, overrides))).collect() };
-    let tripod = picks(&[("strategy.name", 1.0)]);
+    let picks = |settings: &[SettingValue]| -> Vec<TrialRecord> { (0..20).map(|t| run(&ctx, &sparse_pick("barrett_bh8", t, settings))).collect() };
+    let tripod = picks(&[SettingValue::Strategy(StrategyChoice::BarrettPaper)]);
     assert!(tripod.iter().all(|r| r.strategy == "barrett_paper"), "{:?}", tripod.iter().map(|r| &r.strategy).collect::<Vec<_>>());
-    let side_by_side = picks(&[("strategy.name", 1.0), ("strategy.paper_spread", 0.0)]);
+    let side_by_side = picks(&[SettingValue::Strategy(StrategyChoice::BarrettPaper), SettingValue::PaperSpread(0.0)]);
     let ok = |records: &[TrialRecord]| records.iter().filter(|r| r.success).count();
     println!("barrett_paper single picks: {}/20 from the lab's tripod, {}/20 at spread 0", ok(&tripod), ok(&side_by_side));
     assert!(ok(&tripod) >= 5, "the lab's routine picked a single cube in {} of 20 trials", ok(&tripod));
     assert!(ok(&side_by_side) >= 14, "the lab's routine at spread 0 picked a single cube in {} of 20 trials", ok(&side_by_side));
-    let again = run(&ctx, &sparse_pick("barrett_bh8", 3, &[("strategy.name", 1.0)]));
+    let again = run(&ctx, &sparse_pick("barrett_bh8", 3, &[SettingValue::Strategy(StrategyChoice::BarrettPaper)]));
     assert_eq!((again.q, again.t_grasp, again.sim_steps), (tripod[3].q, tripod[3].t_grasp, tripod[3].sim_steps));
 }
 
@@ -177,7 +179,7 @@ fn transfer_trials_record_the_hands_strategy() {
     let ctx = TrialContext::new();
     for (hand, expect) in [("softhand2", "cluster_drag"), ("robotiq_2f85", "topdown")] {
         let mut s = spec(hand, "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
-        s.overrides = vec![("scene.n_objects".into(), 3.0), ("protocol.round_limit".into(), 1.0)];
+        s.params = TrialParams::of(&[SettingValue::NObjects(3), SettingValue::RoundLimit(1)]);
         let r = run(&ctx, &s);
         assert_eq!(r.strategy, expect, "{hand}");
         assert!(r.rounds <= 1, "{hand}: {} rounds", r.rounds);
@@ -215,7 +217,7 @@ fn a_users_planner_plans_every_round_and_is_recorded() {
     let calls = Arc::new(AtomicU32::new(0));
     let ctx = TrialContext::new().with_planner(Mine { name: "mine", pick: true, calls: calls.clone() });
     let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
-    s.overrides = vec![("scene.n_objects".into(), 3.0)];
+    s.params = TrialParams::of(&[SettingValue::NObjects(3)]);
     let r = run(&ctx, &s);
     assert_eq!(r.strategy, "mine");
     // every round asks for as many as remain, up to the Robotiq's two, then down to one
@@ -231,7 +233,7 @@ fn a_users_planner_plans_every_round_and_is_recorded() {
 
     let none = TrialContext::new().with_planner(Mine { name: "nothing", pick: false, calls: Arc::default() });
     let r = run(&none, &spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0));
-    assert_eq!((r.strategy.as_str(), r.status), ("nothing", TrialStatus::Infeasible));
+    assert_eq!((r.strategy, r.status), ("nothing", TrialStatus::Infeasible));
 }
 
 /// A strategy that asks the hand for what it cannot do (an opening of 0.5 m) is the robot
@@ -282,7 +284,7 @@ fn a_guarded_descent_stops_above_the_grasp_only_where_the_pile_pushes_back() {
     for trial in 0..6 {
         let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Pile, Protocol::Opo, 2, trial);
         let direct = run(&ctx, &s);
-        s.overrides = vec![("protocol.approach".into(), 1.0)];
+        s.params = TrialParams::of(&[SettingValue::Approach(Approach::Guarded)]);
         let guarded = run(&ctx, &s);
         for (r, is_guarded) in [(&direct, false), (&guarded, true)] {
             for round in &r.round_records {

@@ -7,6 +7,7 @@ use glam::Vec2;
 use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialModel, TrialWorld};
 use scenarios::rng::Rng;
 use scenarios::strategies::{envelope, ClusterDrag, Strategy};
+use scenarios::params::{SettingValue, TrialParams};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 /// two cubes on a 0.6 x 0.4 m floor
@@ -18,7 +19,7 @@ fn spec(trial: u32) -> TrialSpec {
         trial,
         seed: 77 + trial as u64,
         scene_seed: scene_seed(5, &object, Scenario::Surface, trial),
-        overrides: vec![("scene.n_objects".into(), 2.0), ("scene.bin_width".into(), 0.6), ("scene.bin_depth".into(), 0.4)],
+        params: TrialParams::of(&[SettingValue::NObjects(2), SettingValue::BinWidth(0.6), SettingValue::BinDepth(0.4)]),
     }
 }
 
@@ -30,7 +31,7 @@ fn two_cubes_apart_are_pushed_together_before_the_grasp() {
     let mut pushed = 0;
     for trial in 0..8 {
         let spec = spec(trial);
-        let settings = ctx.settings(&spec.overrides);
+        let settings = ctx.settings(&spec.params);
         let scene = ctx.scene(&spec, &settings).unwrap();
         assert_eq!(scene.spec.layout.source.inner, Vec2::new(0.6, 0.4));
         let model = TrialModel::build(&scene, &hand).unwrap();

@@ -19,14 +19,3 @@ pub fn step_worlds(model: &Model, states: &mut [State], steps: u64) {
         }
     });
 }
-
-/// Runs `f` on every item in parallel with a reused workspace per worker; results in input
-/// order. For batches whose worlds differ in model or in what drives them.
-pub fn map_with_workspace<T, R, F>(items: Vec<T>, f: F) -> Vec<R>
-where
-    T: Send,
-    R: Send,
-    F: Fn(&mut Workspace, T) -> R + Sync + Send,
-{
-    items.into_par_iter().map_init(Workspace::new, |ws, item| f(ws, item)).collect()
-}

@@ -24,6 +24,7 @@
 use glam::{Mat3, Vec3};
 
 use super::lanes::{max, min};
+use super::pair_mut;
 use super::softness::Softness;
 use crate::collide::{tangent_basis, Manifold, MAX_MANIFOLD_POINTS};
 use crate::model::Settings;
@@ -169,19 +170,6 @@ pub fn prepare(step: &ContactStep, manifold: &Manifold, index: u32, bodies: &[Bo
         };
     }
     c
-}
-
-/// Two distinct bodies of the state array, mutably.
-#[inline(always)]
-fn pair_mut(bodies: &mut [BodyState], a: usize, b: usize) -> (&mut BodyState, &mut BodyState) {
-    debug_assert_ne!(a, b);
-    if a < b {
-        let (lo, hi) = bodies.split_at_mut(b);
-        (&mut lo[a], &mut hi[0])
-    } else {
-        let (lo, hi) = bodies.split_at_mut(a);
-        (&mut hi[0], &mut lo[b])
-    }
 }
 
 /// Applies last step's impulses again, so the solver starts from where it ended.

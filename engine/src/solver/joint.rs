@@ -20,6 +20,7 @@
 use glam::{Mat3, Quat, Vec3};
 
 use super::lanes::{max, min};
+use super::pair_mut;
 use super::softness::Softness;
 use crate::model::{JointKind, Model, MotorCommand};
 use crate::state::{BodyState, JointImpulses};
@@ -222,16 +223,6 @@ pub fn prepare(
         j.spring_max = spring.max_effort;
     }
     j
-}
-
-fn pair_mut(bodies: &mut [BodyState], a: usize, b: usize) -> (&mut BodyState, &mut BodyState) {
-    if a < b {
-        let (lo, hi) = bodies.split_at_mut(b);
-        (&mut lo[a], &mut hi[0])
-    } else {
-        let (lo, hi) = bodies.split_at_mut(a);
-        (&mut hi[0], &mut lo[b])
-    }
 }
 
 pub fn warm_start(joints: &[JointConstraint], bodies: &mut [BodyState]) {

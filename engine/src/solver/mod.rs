@@ -12,3 +12,18 @@ pub use colour::{Colouring, MAX_COLOURS};
 pub use contact::{ContactConstraint, ContactStep};
 pub use contact_wide::WideContact;
 pub use softness::Softness;
+
+use crate::state::BodyState;
+
+/// Two distinct bodies of the state array, mutably.
+#[inline(always)]
+pub(crate) fn pair_mut(bodies: &mut [BodyState], a: usize, b: usize) -> (&mut BodyState, &mut BodyState) {
+    debug_assert_ne!(a, b);
+    if a < b {
+        let (lo, hi) = bodies.split_at_mut(b);
+        (&mut lo[a], &mut hi[0])
+    } else {
+        let (lo, hi) = bodies.split_at_mut(a);
+        (&mut hi[0], &mut lo[b])
+    }
+}

@@ -1,15 +1,25 @@
 //! What the probes share: the `SET` environment variable.
 
-/// `SET="scene.n_objects=6,strategy.name=1"`: overrides as `TrialSpec::overrides` takes them
-/// (keys as `sweep::Setting::key` spells them, words as their index).
-pub fn overrides_from_env() -> Vec<(String, f64)> {
-    std::env::var("SET")
-        .unwrap_or_default()
+use scenarios::params::{Setting, TrialParams};
+use scenarios::sweep::settings;
+
+/// `SET="n_objects=6,strategy=barrett_paper"`: settings by their sweep-file names, checked as
+/// a sweep's `[overrides]` are.
+pub fn params_from_env() -> TrialParams {
+    let text = std::env::var("SET").unwrap_or_default();
+    let values: Vec<_> = text
         .split(',')
         .filter(|kv| !kv.is_empty())
         .map(|kv| {
-            let (k, v) = kv.split_once('=').expect("SET takes key=value pairs");
-            (k.to_string(), v.parse().expect("SET values are numbers"))
+            let (name, value) = kv.split_once('=').expect("SET takes name=value pairs");
+            let setting = Setting::from_name(name).unwrap_or_else(|| panic!("SET: unknown setting '{name}'"));
+            let value = match (value.parse::<i64>(), value.parse::<f64>()) {
+                (Ok(i), _) => toml::Value::Integer(i),
+                (_, Ok(x)) => toml::Value::Float(x),
+                _ => toml::Value::String(value.to_string()),
+            };
+            settings::parse(setting, &value).unwrap_or_else(|e| panic!("SET: {e}"))
         })
-        .collect()
+        .collect();
+    TrialParams::of(&values)
 }

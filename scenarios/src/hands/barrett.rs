@@ -33,8 +33,8 @@ use engine::{BodyKind, CouplingDef, JointId, JointKind, Mat3, MaterialDef, Model
 use serde::Deserialize;
 
 use super::build::{add_body, add_palm, bisect, forward, joint, Built, Placement, Screw};
-use super::params::{positive, stall_detection, within, ArmParams, HandMaterialParams};
-use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
+use super::params::{positive, stall_detection, within, ArmParams, BaselineParams, HandMaterialParams};
+use super::{Fingers, Grip, HandBodies, HandError, HandJoint, HandLink};
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -43,6 +43,7 @@ pub struct BarrettParams {
     pub drive: BarrettDrive,
     pub material: HandMaterialParams,
     pub arm: ArmParams,
+    pub baseline: BaselineParams,
 }
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
@@ -144,8 +145,7 @@ impl BarrettParams {
         if !(self.aperture(0.0) > 0.0 && self.aperture(d.proximal_max) < 0.0) {
             return Err("geometry: finger 3's fingertip never crosses the palm axis when closing; no TCP".into());
         }
-        self.material.validate()?;
-        self.arm.validate()
+        self.material.validate()
     }
 
     /// A fingertip force the hand can be set to, or why not.
@@ -365,7 +365,7 @@ pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placemen
         links,
         joints,
         vec![link_material, palm_material],
-        Layout::Barrett(BarrettLayout { spread, proximal, distal }),
+        Fingers::Barrett(BarrettFingers::new(p), p.clone(), BarrettLayout { spread, proximal, distal }),
     )
 }
 

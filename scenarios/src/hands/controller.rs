@@ -14,10 +14,7 @@ use std::sync::Arc;
 use engine::motion::{MotionLimits, Path};
 use engine::{Model, Quat, State, Vec3};
 
-use super::barrett::BarrettFingers;
-use super::robotiq::RobotiqFingers;
-use super::softhand::SoftHandFingers;
-use super::{HandBodies, HandError, HandParams, Layout};
+use super::{Fingers, HandBodies, HandError};
 
 /// Where to open to.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -71,13 +68,6 @@ pub struct HandStatus {
     pub moving: bool,
 }
 
-#[derive(Clone, Debug, PartialEq)]
-enum Fingers {
-    Robotiq(RobotiqFingers),
-    Barrett(BarrettFingers),
-    SoftHand(SoftHandFingers),
-}
-
 #[derive(Clone, Debug)]
 pub struct HandController {
     hand: Arc<HandBodies>,
@@ -93,11 +83,7 @@ impl HandController {
     /// at, from time 0.
     pub fn new(hand: Arc<HandBodies>) -> HandController {
         let (p, q) = hand.initial_tcp;
-        let fingers = match &hand.params {
-            HandParams::Robotiq2f85(params) => Fingers::Robotiq(RobotiqFingers::new(params)),
-            HandParams::BarrettBh8(params) => Fingers::Barrett(BarrettFingers::new(params)),
-            HandParams::SoftHand2(params) => Fingers::SoftHand(SoftHandFingers::new(params)),
-        };
+        let fingers = hand.fingers.clone();
         HandController { hand, path: Path::new(p, q, 0.0), fingers, status: HandStatus { grip: Grip::Open, moving: false }, time: 0.0 }
     }
 
@@ -118,28 +104,26 @@ impl HandController {
     /// Opens to an aperture or a pre-shape (`Opening`); which kinds a model takes, and their
     /// ranges, are in its docs. An opening the model cannot take is an error naming it.
     pub fn open(&mut self, opening: Opening) -> Result<(), HandError> {
-        let hand = self.hand.clone();
-        match (&mut self.fingers, &hand.params) {
-            (Fingers::Robotiq(f), HandParams::Robotiq2f85(p)) => match opening {
+        match &mut self.fingers {
+            Fingers::Robotiq(f, p, _) => match opening {
                 Opening::Full => f.open(p, p.geometry.stroke, None),
                 Opening::Aperture(a) => f.open(p, a, None),
                 Opening::Synergies { .. } => Err(HandError("open: robotiq_2f85 opens to an aperture in metres, not to synergy values".into())),
                 Opening::Tripod(_) => Err(HandError("open: robotiq_2f85 has no tripod; it opens to an aperture in metres".into())),
             },
-            (Fingers::Barrett(f), HandParams::BarrettBh8(p)) => match opening {
+            Fingers::Barrett(f, p, _) => match opening {
                 Opening::Full => f.open(p, None),
                 Opening::Aperture(a) => f.open(p, Some(a)),
                 Opening::Tripod(a) => f.open_tripod(p, a),
                 Opening::Synergies { .. } => Err(HandError("open: barrett_bh8 opens to an aperture in metres, not to synergy values".into())),
             },
-            (Fingers::SoftHand(f), HandParams::SoftHand2(p)) => match opening {
+            Fingers::SoftHand(f, p, _) => match opening {
                 Opening::Full => f.preshape(p, 0.0, 0.0),
                 Opening::Synergies { close, preshape } => f.preshape(p, close, preshape),
                 Opening::Aperture(_) | Opening::Tripod(_) => {
                     Err(HandError("open: softhand2 opens to a pre-shape [close, preshape] of synergy values, not to an aperture".into()))
                 }
             },
-            _ => unreachable!("fingers follow the params"),
         }
     }
 
@@ -157,18 +141,16 @@ impl HandController {
     /// `close` with a closing speed as well (robotiq_2f85 only: the speed of the opening
     /// [m/s], within its published range).
     pub fn close_with(&mut self, force: Option<f32>, speed: Option<f32>) -> Result<(), HandError> {
-        let hand = self.hand.clone();
-        match (&mut self.fingers, &hand.params) {
-            (Fingers::Robotiq(f), HandParams::Robotiq2f85(p)) => f.close(p, force, speed),
-            (Fingers::Barrett(f), HandParams::BarrettBh8(p)) => {
+        match &mut self.fingers {
+            Fingers::Robotiq(f, p, _) => f.close(p, force, speed),
+            Fingers::Barrett(f, p, _) => {
                 no_speed(speed, "barrett_bh8")?;
                 f.close(p, force)
             }
-            (Fingers::SoftHand(f), HandParams::SoftHand2(p)) => {
+            Fingers::SoftHand(f, p, _) => {
                 no_speed(speed, "softhand2")?;
                 f.close(p, force)
             }
-            _ => unreachable!("fingers follow the params"),
         }
     }
 
@@ -176,17 +158,16 @@ impl HandController {
     /// where the fingers are, its draws seeded by `seed`.
     pub fn step_close(&mut self, routine: super::SteppingRoutine, seed: u64) -> Result<(), HandError> {
         match &mut self.fingers {
-            Fingers::Barrett(f) => f.step_close(routine, seed),
+            Fingers::Barrett(f, _, _) => f.step_close(routine, seed),
             _ => Err(HandError(format!("step_close: the stepping routine is barrett_bh8's; this hand is {}", self.hand.params.name()))),
         }
     }
 
     /// barrett_bh8 only: turns fingers 1 and 2 to a spread angle [rad] in [0, pi].
     pub fn set_spread(&mut self, angle: f32) -> Result<(), HandError> {
-        let hand = self.hand.clone();
-        match (&mut self.fingers, &hand.params) {
-            (Fingers::Barrett(f), HandParams::BarrettBh8(p)) => f.set_spread(p, angle),
-            _ => Err(HandError(format!("spread: only barrett_bh8 spreads its fingers; this hand is {}", hand.params.name()))),
+        match &mut self.fingers {
+            Fingers::Barrett(f, p, _) => f.set_spread(p, angle),
+            _ => Err(HandError(format!("spread: only barrett_bh8 spreads its fingers; this hand is {}", self.hand.params.name()))),
         }
     }
 
@@ -221,11 +202,10 @@ impl HandController {
     pub fn before_step(&mut self, model: &Model, state: &mut State) -> HandStatus {
         self.time = state.time;
         let hand = self.hand.clone();
-        let grip = match (&mut self.fingers, &hand.params, &hand.layout) {
-            (Fingers::Robotiq(f), HandParams::Robotiq2f85(p), Layout::Robotiq(l)) => f.before_step(p, l, model, state),
-            (Fingers::Barrett(f), HandParams::BarrettBh8(p), Layout::Barrett(l)) => f.before_step(p, l, model, state),
-            (Fingers::SoftHand(f), HandParams::SoftHand2(p), Layout::SoftHand(l)) => f.before_step(p, l, model, state),
-            _ => unreachable!("fingers and layout follow the params"),
+        let grip = match &mut self.fingers {
+            Fingers::Robotiq(f, p, l) => f.before_step(p, l, model, state),
+            Fingers::Barrett(f, p, l) => f.before_step(p, l, model, state),
+            Fingers::SoftHand(f, p, l) => f.before_step(p, l, model, state),
         };
         let t_next = state.time + model.settings.dt as f64;
         drive_palm(model, state, &hand, &self.path, t_next);

@@ -38,7 +38,7 @@ mod softhand;
 
 pub use barrett::{BarrettDrive, BarrettGeometry, BarrettParams, SteppingRoutine};
 pub use controller::{Grip, HandController, HandStatus, Opening};
-pub use params::{ArmParams, HandMaterialParams};
+pub use params::{ArmParams, BaselineParams, BaselineStrategy, HandMaterialParams};
 pub use robotiq::{RobotiqDrive, RobotiqGeometry, RobotiqParams};
 pub use script::{HandCommand, HandScript, TimedCommand};
 pub use softhand::{SoftHandDrive, SoftHandFinger, SoftHandPalm, SoftHandParams, SoftHandThumb};
@@ -131,7 +131,9 @@ impl HandParams {
             HandParams::Robotiq2f85(p) => p.validate(),
             HandParams::BarrettBh8(p) => p.validate(),
             HandParams::SoftHand2(p) => p.validate(),
-        }
+        }?;
+        self.arm().validate()?;
+        self.baseline().validate()
     }
 
     /// The `[arm]` the hand is mounted on.
@@ -140,6 +142,15 @@ impl HandParams {
             HandParams::Robotiq2f85(p) => &p.arm,
             HandParams::BarrettBh8(p) => &p.arm,
             HandParams::SoftHand2(p) => &p.arm,
+        }
+    }
+
+    /// The `[baseline]`: what the benchmark's baseline does with this hand.
+    pub fn baseline(&self) -> &params::BaselineParams {
+        match self {
+            HandParams::Robotiq2f85(p) => &p.baseline,
+            HandParams::BarrettBh8(p) => &p.baseline,
+            HandParams::SoftHand2(p) => &p.baseline,
         }
     }
 
@@ -204,12 +215,14 @@ pub struct JointReading {
     pub effort: f32,
 }
 
-/// Per-model ids the controllers need.
+/// A model's fingers as built: the state a trial's fingers start from, with the parameters
+/// and the body and joint ids that drive them (`HandController` clones it, so one match on
+/// the model reaches all three).
 #[derive(Clone, Debug, PartialEq)]
-enum Layout {
-    Robotiq(robotiq::RobotiqLayout),
-    Barrett(barrett::BarrettLayout),
-    SoftHand(softhand::SoftHandLayout),
+enum Fingers {
+    Robotiq(robotiq::RobotiqFingers, RobotiqParams, robotiq::RobotiqLayout),
+    Barrett(barrett::BarrettFingers, BarrettParams, barrett::BarrettLayout),
+    SoftHand(softhand::SoftHandFingers, SoftHandParams, softhand::SoftHandLayout),
 }
 
 /// One hand in a built model: which bodies and joints are its, and where its TCP is. Made by
@@ -231,7 +244,7 @@ pub struct HandBodies {
     pub palm_in_tcp: (Vec3, Quat),
     /// the TCP pose the hand was built at
     pub initial_tcp: (Vec3, Quat),
-    layout: Layout,
+    fingers: Fingers,
 }
 
 impl HandBodies {
@@ -244,11 +257,11 @@ impl HandBodies {
         links: Vec<HandLink>,
         joints: Vec<HandJoint>,
         materials: Vec<MaterialId>,
-        layout: Layout,
+        fingers: Fingers,
     ) -> HandBodies {
         let inv = at.rotation.inverse();
         let palm_in_tcp = (inv * (palm.position - at.position), (inv * palm.rotation).normalize());
-        HandBodies { name: name.to_string(), params, palm: palm.id, links, joints, materials, palm_in_tcp, initial_tcp: (at.position, at.rotation), layout }
+        HandBodies { name: name.to_string(), params, palm: palm.id, links, joints, materials, palm_in_tcp, initial_tcp: (at.position, at.rotation), fingers }
     }
 
     /// The TCP's world pose in a state.
@@ -331,8 +344,8 @@ mod tests {
     #[test]
     fn every_value_in_the_hand_files_cites_a_source_or_says_what_it_is() {
         // a `key = value` line carries a comment naming a source, or marking the value as
-        // [assumption], [derived] or [unverified]
-        let marks = ["[assumption]", "[derived]", "[unverified]", "HANDS.md", "Menagerie", "urdf", "manual", "wiki"];
+        // [assumption], [derived] or [unverified] (HANDS.md and SPEC are ../shared)
+        let marks = ["[assumption]", "[derived]", "[unverified]", "HANDS.md", "SPEC", "Menagerie", "urdf", "manual", "wiki"];
         for (name, text) in BUILTIN {
             for (n, line) in text.lines().enumerate() {
                 let line = line.trim();

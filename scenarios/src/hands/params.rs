@@ -10,6 +10,7 @@ use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
 use super::HandError;
+use crate::trial::Scenario;
 
 /// `[arm]`: the default Cartesian limits of TCP moves (the arm the hand is mounted on).
 #[derive(Deserialize, Copy, Clone, Debug, PartialEq)]
@@ -36,6 +37,41 @@ impl ArmParams {
     pub(super) fn validate(&self) -> Result<(), String> {
         self.limits().validate().map_err(|e| format!("arm.{e}"))?;
         positive("arm.guard_force", self.guard_force)
+    }
+}
+
+/// `[baseline]`: what the benchmark's baseline does with this hand (SPEC section 6), which the
+/// strategies, the protocols and the sweep ask instead of the hand's name.
+#[derive(Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineParams {
+    /// the strategy family: `topdown` (single-object picking at p = 1) or `cluster_drag`
+    pub strategy: BaselineStrategy,
+    /// the most objects a transfer round (APT, PTA) aims for
+    pub max_p: u32,
+    /// the scenarios the baseline is for; cells of the others are skipped
+    pub scenarios: Vec<Scenario>,
+}
+
+/// The baselines of SPEC section 6.
+#[derive(Deserialize, Copy, Clone, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BaselineStrategy {
+    /// the top-down multi-object grasp planned from the observation and p
+    Topdown,
+    /// cluster, push and drag (the SoftHand-2's)
+    ClusterDrag,
+}
+
+impl BaselineParams {
+    pub(super) fn validate(&self) -> Result<(), String> {
+        if !(1..=10).contains(&self.max_p) {
+            return Err(format!("baseline.max_p: must be in [1, 10], got {}", self.max_p));
+        }
+        if self.scenarios.is_empty() {
+            return Err("baseline.scenarios: must name at least one of \"pile\", \"surface\"".into());
+        }
+        Ok(())
     }
 }
 

@@ -20,8 +20,8 @@ use engine::{BodyKind, CouplingDef, JointId, JointKind, MaterialDef, ModelBuilde
 use serde::Deserialize;
 
 use super::build::{add_body, add_palm, joint, Placement};
-use super::params::{positive, stall_detection, within, ArmParams, HandMaterialParams};
-use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
+use super::params::{positive, stall_detection, within, ArmParams, BaselineParams, HandMaterialParams};
+use super::{Fingers, Grip, HandBodies, HandError, HandJoint, HandLink};
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -30,6 +30,7 @@ pub struct RobotiqParams {
     pub drive: RobotiqDrive,
     pub material: HandMaterialParams,
     pub arm: ArmParams,
+    pub baseline: BaselineParams,
 }
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
@@ -100,8 +101,7 @@ impl RobotiqParams {
         self.check_speed(d.speed).map_err(|e| format!("drive.speed: {e}"))?;
         within("drive.stall_fraction", d.stall_fraction, 0.0, 1.0, "")?;
         stall_detection(d.stall_speed, d.stall_steps)?;
-        self.material.validate()?;
-        self.arm.validate()
+        self.material.validate()
     }
 
     /// A grip force the gripper can be set to, or why not.
@@ -183,7 +183,7 @@ pub(super) fn build(p: &RobotiqParams, builder: &mut ModelBuilder, at: &Placemen
         links,
         joints,
         vec![pad_material, palm_material],
-        Layout::Robotiq(RobotiqLayout { slides }),
+        Fingers::Robotiq(RobotiqFingers::new(p), p.clone(), RobotiqLayout { slides }),
     )
 }
 

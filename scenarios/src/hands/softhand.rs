@@ -35,8 +35,8 @@ use engine::{BodyKind, JointId, JointKind, MaterialDef, ModelBuilder, Quat, Shap
 use serde::Deserialize;
 
 use super::build::{add_body, add_palm, forward, joint, Built, Placement, Screw};
-use super::params::{non_negative, positive, stall_detection, within, ArmParams, HandMaterialParams};
-use super::{Grip, HandBodies, HandError, HandJoint, HandLink, Layout};
+use super::params::{non_negative, positive, stall_detection, within, ArmParams, BaselineParams, HandMaterialParams};
+use super::{Fingers, Grip, HandBodies, HandError, HandJoint, HandLink};
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -48,6 +48,7 @@ pub struct SoftHandParams {
     pub drive: SoftHandDrive,
     pub material: HandMaterialParams,
     pub arm: ArmParams,
+    pub baseline: BaselineParams,
 }
 
 #[derive(Deserialize, Clone, Debug, PartialEq)]
@@ -216,8 +217,7 @@ impl SoftHandParams {
         }
         positive("drive.rest_tolerance", d.rest_tolerance)?;
         stall_detection(d.stall_speed, d.stall_steps)?;
-        self.material.validate()?;
-        self.arm.validate()
+        self.material.validate()
     }
 
     /// A grasp force the hand can close with, or why not.
@@ -385,7 +385,7 @@ pub(super) fn build(p: &SoftHandParams, builder: &mut ModelBuilder, at: &Placeme
         layout.stiffness.push(j.spring.stiffness);
         layout.max_effort.push(j.spring.max_effort);
     }
-    HandBodies::assemble(name, super::HandParams::SoftHand2(p.clone()), at, &palm, links, joints, vec![link_material, palm_material], Layout::SoftHand(layout))
+    HandBodies::assemble(name, super::HandParams::SoftHand2(p.clone()), at, &palm, links, joints, vec![link_material, palm_material], Fingers::SoftHand(SoftHandFingers::new(p), p.clone(), layout))
 }
 
 /// The hand's per-trial controller state: the two synergy values and where they are going.

@@ -18,8 +18,8 @@
 //! Density, friction and restitution are not published. The file's `[defaults]` give density
 //! 1000 kg/m^3, friction 0.5 (objects against the bins and one another) and restitution 0,
 //! and a trial varies them through `ObjectParams`, a small value beside the shared
-//! catalogue, never by editing the catalogue: see `ObjectParams::apply_overrides` for the
-//! override names (`object.density`, `object.friction`, `object.restitution`).
+//! catalogue, never by editing the catalogue: a sweep's `density`, `friction` and
+//! `restitution` settings reach it through `ObjectParams::with_overrides`.
 
 mod format;
 pub mod geometry;
@@ -34,6 +34,8 @@ use engine::model::Shape;
 use engine::{ShapeDef, Vec3};
 
 use format::{CatalogueToml, SetToml, ShapeToml};
+
+use crate::params::ObjectOverrides;
 
 /// the built-in catalogue's text
 pub const BUILTIN_TOML: &str = include_str!("../../../data/objects.toml");
@@ -238,24 +240,16 @@ pub struct ObjectParams {
 }
 
 impl ObjectParams {
-    /// the override names this value understands
-    pub const OVERRIDES: [&'static str; 3] = ["object.density", "object.friction", "object.restitution"];
-
-    /// Applies the overrides that start with `object.` in order, ignoring every other key
-    /// (those belong to other layers). An unknown `object.` key or a bad value is an error
-    /// that names it.
-    pub fn apply_overrides(mut self, overrides: &[(String, f64)]) -> Result<ObjectParams, String> {
-        for (key, value) in overrides {
-            if !key.starts_with("object.") {
-                continue;
-            }
-            let v = *value as f32;
-            match key.as_str() {
-                "object.density" => self.density = v,
-                "object.friction" => self.friction = v,
-                "object.restitution" => self.restitution = v,
-                _ => return Err(format!("override {}", UnknownName::new("override", key, ObjectParams::OVERRIDES))),
-            }
+    /// These parameters with a sweep's `overrides` in place of theirs, checked.
+    pub fn with_overrides(mut self, overrides: &ObjectOverrides) -> Result<ObjectParams, String> {
+        if let Some(density) = overrides.density {
+            self.density = density as f32;
+        }
+        if let Some(friction) = overrides.friction {
+            self.friction = friction as f32;
+        }
+        if let Some(restitution) = overrides.restitution {
+            self.restitution = restitution as f32;
         }
         self.check()?;
         Ok(self)

@@ -9,24 +9,21 @@ use std::collections::VecDeque;
 
 use engine::{BodyId, Model, State};
 
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+use crate::params::Word;
+
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Counting {
+    #[default]
     Supported,
     Height,
 }
 
-impl Counting {
-    pub fn name(self) -> &'static str {
+impl Word for Counting {
+    const ALL: &'static [Counting] = &[Counting::Supported, Counting::Height];
+    fn name(self) -> &'static str {
         match self {
             Counting::Supported => "supported",
             Counting::Height => "height",
-        }
-    }
-    pub fn from_code(code: f64) -> Counting {
-        if code == 1.0 {
-            Counting::Height
-        } else {
-            Counting::Supported
         }
     }
 }

@@ -14,7 +14,7 @@ mod runner;
 mod world;
 
 pub use count::{held, Counting};
-pub use round::{keep_plan, opening_for, opo_round, transfer, Relook, HOLD};
+pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
 pub use runner::ProtocolRunner;
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
@@ -27,9 +27,10 @@ use engine::Workspace;
 use crate::camera::DepthCamera;
 use crate::hands::HandParams;
 use crate::objects::Catalogue;
+use crate::params::{ModelParamsKey, TrialParams, Word};
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
-use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy};
+use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy, StrategyChoice};
 use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 
 /// Settings a sweep may override, by name, with their defaults.
@@ -49,15 +50,15 @@ pub struct TrialSettings {
     pub camera_resolution: (u32, u32),
     /// the depth camera's noise, standard deviation [m]
     pub camera_noise: f32,
-    /// the lab's Barrett routine (`strategy = "barrett_paper"`) instead of the planned grasp
-    pub barrett_paper: bool,
+    /// the planned baselines, or the lab's Barrett routine
+    pub strategy: StrategyChoice,
     /// the routine's spread of fingers 1 and 2 [rad] (`paper_spread` is twice it, in degrees)
     pub paper_spread: f32,
     /// a user's planner for every round instead of the built-in strategies
     /// (`TrialContext::with_planner`)
     pub planner: Option<Planner>,
-    /// the descent to the grasp stops on contact (`approach = "guarded"`)
-    pub guarded: bool,
+    /// how the arm comes down to the grasp
+    pub approach: Approach,
 }
 
 /// A user's planner, shared by every trial that runs it; trials compare equal when they
@@ -104,9 +105,9 @@ impl Default for TrialSettings {
             camera_resolution: (160, 120),
             camera_noise: 0.001,
             planner: None,
-            barrett_paper: false,
+            strategy: StrategyChoice::Planned,
             paper_spread: strategies::BARRETT_PAPER_SPREAD,
-            guarded: false,
+            approach: Approach::Direct,
         }
     }
 }
@@ -116,36 +117,68 @@ impl TrialSettings {
     pub fn strategy_for(&self, env: &strategies::HandEnvelope, p: u32) -> Box<dyn Strategy> {
         if let Some(planner) = &self.planner {
             Box::new(planner.clone())
-        } else if self.barrett_paper {
+        } else if self.strategy == StrategyChoice::BarrettPaper {
             Box::new(strategies::BarrettPaper { spread: self.paper_spread })
         } else {
             strategies::default_for(env, p)
         }
     }
 
-    /// Applies the sweep's overrides (`TrialSpec::overrides`, keyed `<layer>.<name>` as
-    /// `sweep::Setting::key` spells them; `object.*` go to the scene's objects). Word settings
-    /// arrive as their index in `Setting::choices`.
-    pub fn apply(mut self, overrides: &[(String, f64)]) -> TrialSettings {
-        for (k, v) in overrides {
-            match k.as_str() {
-                "scene.n_objects" => self.n_objects = *v as u32,
-                "protocol.counting" => self.counting = Counting::from_code(*v),
-                "protocol.round_limit" => self.round_limit = *v as u32,
-                "strategy.noise_position" => self.noise.position = *v as f32,
-                "strategy.noise_yaw" => self.noise.yaw = *v as f32,
-                "strategy.observation" => self.observation = ObservationKind::from_code(*v),
-                "strategy.name" => self.barrett_paper = *v == 1.0,
-                "strategy.paper_spread" => self.paper_spread = (0.5 * *v as f32).to_radians(),
-                "protocol.approach" => self.guarded = *v == 1.0,
-                _ => {}
-            }
+    /// The settings of a trial with `params`: the defaults where it leaves them.
+    pub fn with_params(mut self, params: &TrialParams) -> TrialSettings {
+        if let Some(n) = params.scene.n_objects {
+            self.n_objects = n;
+        }
+        if let Some(counting) = params.counting {
+            self.counting = counting;
+        }
+        if let Some(limit) = params.round_limit {
+            self.round_limit = limit;
+        }
+        if let Some(sd) = params.noise_position {
+            self.noise.position = sd as f32;
+        }
+        if let Some(sd) = params.noise_yaw {
+            self.noise.yaw = sd as f32;
+        }
+        if let Some(kind) = params.observation {
+            self.observation = kind;
+        }
+        if let Some(choice) = params.strategy {
+            self.strategy = choice;
+        }
+        if let Some(degrees) = params.paper_spread {
+            self.paper_spread = (0.5 * degrees as f32).to_radians();
+        }
+        if let Some(approach) = params.approach {
+            self.approach = approach;
         }
         self
     }
 }
 
-type ModelKey = (String, String, u8, u32, Vec<(String, u64)>);
+/// How the arm comes down to the grasp (the sweep's `approach` setting).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Approach {
+    /// to the planned depth, whatever it meets
+    #[default]
+    Direct,
+    /// the arm's force-limited move: it stops once the objects push the hand back with the
+    /// arm's `guard_force`
+    Guarded,
+}
+
+impl Word for Approach {
+    const ALL: &'static [Approach] = &[Approach::Direct, Approach::Guarded];
+    fn name(self) -> &'static str {
+        match self {
+            Approach::Direct => "direct",
+            Approach::Guarded => "guarded",
+        }
+    }
+}
+
+type ModelKey = (String, String, u8, u32, ModelParamsKey);
 
 /// What trials share: the catalogue, settled scenes and built models. Safe to share between
 /// threads; caches fill on first use, and what they hold depends only on their keys.
@@ -187,17 +220,17 @@ impl TrialContext {
         self
     }
 
-    /// A trial's settings: the defaults with `overrides` applied, and this context's planner.
-    pub fn settings(&self, overrides: &[(String, f64)]) -> TrialSettings {
-        TrialSettings { planner: self.planner.clone(), ..TrialSettings::default().apply(overrides) }
+    /// A trial's settings: the defaults with `params` applied, and this context's planner.
+    pub fn settings(&self, params: &TrialParams) -> TrialSettings {
+        TrialSettings { planner: self.planner.clone(), ..TrialSettings::default().with_params(params) }
     }
 
     /// The scene of a trial.
     pub fn scene(&self, spec: &TrialSpec, settings: &TrialSettings) -> Result<Arc<SettledScene>, SetupError> {
         let object = self.catalogue.get(&spec.cell.object).map_err(|e| SetupError(e.to_string()))?;
-        let params = object.params().apply_overrides(&spec.overrides).map_err(SetupError)?;
+        let params = object.params().with_overrides(&spec.params.objects).map_err(SetupError)?;
         let mut scene = SceneSpec::new(object, spec.cell.scenario, spec.scene_seed).with_params(params);
-        scene.layout = scene.layout.apply_overrides(&spec.overrides);
+        scene.layout = scene.layout.with_overrides(&spec.params.scene);
         let count = match settings.n_objects {
             0 => crate::scenes::trial_count(object, spec.cell.scenario, spec.cell.protocol, spec.cell.target, &scene.layout),
             n => n,
@@ -208,8 +241,7 @@ impl TrialContext {
 
     /// The shared model of a trial's cell.
     fn model(&self, spec: &TrialSpec, scene: &SettledScene, hand: &HandParams) -> Result<Arc<TrialModel>, SetupError> {
-        let params: Vec<(String, u64)> = spec.overrides.iter().map(|(k, v)| (k.clone(), v.to_bits())).collect();
-        let key = (spec.cell.hand.clone(), spec.cell.object.clone(), spec.cell.scenario as u8, scene.spec.n_objects, params);
+        let key = (spec.cell.hand.clone(), spec.cell.object.clone(), spec.cell.scenario as u8, scene.spec.n_objects, spec.params.model_key());
         if let Some(m) = self.models.lock().expect("model cache").get(&key) {
             return Ok(m.clone());
         }
@@ -225,7 +257,7 @@ impl TrialContext {
     /// Runs one trial and says where its wall time went.
     pub fn run_profiled(&self, spec: &TrialSpec, ws: &mut Workspace) -> (TrialRecord, PhaseTimes) {
         let clock = Instant::now();
-        let settings = self.settings(&spec.overrides);
+        let settings = self.settings(&spec.params);
         let mut record = empty_record(spec, &settings);
         let setup = (|| {
             let hand = HandParams::builtin(&spec.cell.hand).map_err(|e| SetupError(e.0))?;
@@ -246,7 +278,7 @@ impl TrialContext {
         record.n_objects = scene.spec.n_objects;
         let env = envelope(&hand);
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
-        world.guarded = settings.guarded;
+        world.guarded = settings.approach == Approach::Guarded;
         let mut rng = Rng::new(spec.seed);
         let outcome = match spec.cell.protocol {
             Protocol::Opo => run_opo(&mut world, spec, &settings, &env, &mut rng, &mut record),
@@ -295,7 +327,7 @@ impl TrialContext {
 }
 
 fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
-    TrialRecord::empty(spec.clone(), settings.counting.name().into(), settings.observation.name().into(), TrialStatus::Ok)
+    TrialRecord::empty(spec.clone(), settings.counting, settings.observation, TrialStatus::Ok)
 }
 
 /// What the robot sees over the source (or target) bin before a round, as `settings` say
@@ -342,7 +374,7 @@ fn run_opo(
 ) -> Result<TrialStatus, Interrupt> {
     let p = spec.cell.target.max(1);
     let strategy = settings.strategy_for(env, p);
-    record.strategy = strategy.name().into();
+    record.strategy = strategy.name();
     let Some(plan) = plan_round(world, strategy.as_ref(), env, p, settings, rng) else {
         return Ok(TrialStatus::Infeasible);
     };
@@ -370,7 +402,7 @@ fn run_transfers(
     let goal = if all { n } else { spec.cell.target };
     let limit = if settings.round_limit > 0 { settings.round_limit } else { 3 * n.max(goal) };
     // the strategy of the multi-object rounds (single picks fall back to the hand's own)
-    record.strategy = settings.strategy_for(env, goal.max(2)).name().into();
+    record.strategy = settings.strategy_for(env, goal.max(2)).name();
     let mut round = 0;
     let mut missed = Vec::new();
     loop {
@@ -397,7 +429,7 @@ fn run_transfers(
         } else {
             goal - delivered
         };
-        let Some((p, plan)) = choose_round(world, env, remaining.min(max_p(env)), returning, &missed, settings, rng) else {
+        let Some((p, plan)) = choose_round(world, env, remaining.min(env.max_p), returning, &missed, settings, rng) else {
             record.q = delivered;
             record.lost = n - delivered - in_source;
             return Ok(TrialStatus::Infeasible);
@@ -470,10 +502,3 @@ fn choose_round(
     fallback
 }
 
-/// The most objects a round aims for with this hand.
-fn max_p(env: &strategies::HandEnvelope) -> u32 {
-    match env.hand {
-        "robotiq_2f85" => 2,
-        _ => 3,
-    }
-}

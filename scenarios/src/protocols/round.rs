@@ -51,11 +51,6 @@ pub fn opening_for(env: &HandEnvelope, plan: &GraspPlan, share: f32) -> Opening 
 /// Looks at the bin again and plans the grasp; a round calls it after its plan's pushes.
 pub type Relook<'r> = dyn FnMut(&TrialWorld, &mut Rng) -> Option<GraspPlan> + 'r;
 
-/// A `Relook` that keeps the grasp planned before the pushes.
-pub fn keep_plan(_: &TrialWorld, _: &mut Rng) -> Option<GraspPlan> {
-    None
-}
-
 /// Runs one OPO round for `plan`, aiming at `p`, from the hand's current pose. A plan that
 /// pushes objects first pushes them during the approach (timed in `t_a`), then grasps as
 /// `relook` plans from the scene the pushes left (its own pushes dropped), or as planned

@@ -37,7 +37,7 @@ impl TrialRunner for ProtocolRunner {
         for cell in sweep.cells() {
             let Ok(hand) = HandParams::builtin(&cell.key.hand) else { continue };
             let env = envelope(&hand);
-            let settings = self.context.settings(&cell.settings);
+            let settings = self.context.settings(&cell.params);
             let strategy = settings.strategy_for(&env, cell.key.target.max(1));
             if let Some(reason) = strategy.unsuitable(&env, cell.key.scenario) {
                 if !skipped.iter().any(|s: &SkippedCell| s.cell == cell.key && s.variant.is_none_or(|v| v == cell.variant)) {

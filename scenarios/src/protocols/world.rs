@@ -111,8 +111,6 @@ pub struct TrialWorld<'a> {
     /// the fingers met during a close
     pub touched: Option<Vec<BodyId>>,
     last: HandStatus,
-    /// MOG_TRACE_FAST is set: print every body faster than 2 m/s after each step (read once)
-    trace_fast: bool,
 }
 
 impl<'a> TrialWorld<'a> {
@@ -121,7 +119,6 @@ impl<'a> TrialWorld<'a> {
         scene.restore(&shared.scene, &shared.model, &mut state);
         let hand = HandController::new(shared.hand.clone());
         let last = hand.status();
-        let trace_fast = std::env::var_os("MOG_TRACE_FAST").is_some();
         TrialWorld {
             shared,
             state,
@@ -134,7 +131,6 @@ impl<'a> TrialWorld<'a> {
             guarded: false,
             touched: None,
             last,
-            trace_fast,
         }
     }
 
@@ -153,9 +149,6 @@ impl<'a> TrialWorld<'a> {
         self.last = self.hand.before_step(model, &mut self.state);
         engine::step(model, &mut self.state, self.ws);
         self.steps += 1;
-        if self.trace_fast {
-            self.print_fast_bodies();
-        }
         if let Some(touched) = self.touched.as_mut() {
             for b in super::count::touching_hand(&self.state, &self.shared.scene.objects, &self.shared.hand_bodies) {
                 if let Err(at) = touched.binary_search(&b) {
@@ -171,27 +164,6 @@ impl<'a> TrialWorld<'a> {
             return Err(Interrupt::OutOfTime);
         }
         Ok(self.last)
-    }
-
-    /// Diagnostics for MOG_TRACE_FAST: the bodies moving faster than 2 m/s, with the phase and
-    /// the hand's joints.
-    fn print_fast_bodies(&self) {
-        let model = &self.shared.model;
-        for (i, v) in self.state.body_velocity.iter().enumerate() {
-            if v.length() > 2.0 {
-                let joints: Vec<String> =
-                    self.hand.hand().joint_readings(&self.state).iter().map(|j| format!("{:.2}/{:.2}/{:.1}", j.position, j.effort, j.velocity)).collect();
-                eprintln!(
-                    "t={:.3} {:?} {} v={:.1} grip {:?} joints {}",
-                    self.state.time,
-                    self.phase,
-                    model.body_name[i],
-                    v.length(),
-                    self.last.grip,
-                    joints.join(" ")
-                );
-            }
-        }
     }
 
     /// Steps until simulated time `t` [s].

@@ -19,6 +19,8 @@
 use engine::{BodyDef, BodyId, BodyKind, MaterialId, ModelBuilder, Quat, ShapeDef, Vec3};
 use glam::Vec2;
 
+use crate::params::SceneOverrides;
+
 /// An open bin of four walls on the ground plane.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct BinDef {
@@ -161,25 +163,15 @@ impl Layout {
         self
     }
 
-    /// Applies a trial's `scene.bin_*` overrides (`sweep::Setting`); others are left to their
-    /// layers.
-    pub fn apply_overrides(self, overrides: &[(String, f64)]) -> Layout {
-        let (mut inner, mut wall) = (self.source.inner, self.source.wall_height);
-        let mut changed = false;
-        for (key, value) in overrides {
-            let v = *value as f32;
-            match key.as_str() {
-                "scene.bin_width" => inner.x = v,
-                "scene.bin_depth" => inner.y = v,
-                "scene.bin_wall_height" => wall = v,
-                _ => continue,
-            }
-            changed = true;
-        }
-        if changed {
-            self.with_bins(inner, wall)
-        } else {
-            self
+    /// This layout with a trial's bin overrides; unchanged when it sets none.
+    pub fn with_overrides(self, overrides: &SceneOverrides) -> Layout {
+        let (inner, wall) = (self.source.inner, self.source.wall_height);
+        let width = overrides.bin_width.map_or(inner.x, |w| w as f32);
+        let depth = overrides.bin_depth.map_or(inner.y, |d| d as f32);
+        let wall_height = overrides.bin_wall_height.map_or(wall, |h| h as f32);
+        match (overrides.bin_width, overrides.bin_depth, overrides.bin_wall_height) {
+            (None, None, None) => self,
+            _ => self.with_bins(Vec2::new(width, depth), wall_height),
         }
     }
 
@@ -203,10 +195,10 @@ mod tests {
     #[test]
     fn bin_overrides_resize_both_bins_and_keep_the_gap_between_floors() {
         let default = Layout::default();
-        assert_eq!(default.apply_overrides(&[("object.friction".into(), 0.3)]), default);
+        assert_eq!(default.with_overrides(&SceneOverrides { n_objects: Some(3), ..SceneOverrides::default() }), default);
         // the default target bin already stands FLOOR_GAP beyond the source bin's floor
         assert_eq!(default.with_bins(default.source.inner, default.source.wall_height), default);
-        let wide = default.apply_overrides(&[("scene.bin_width".into(), 0.6), ("scene.bin_depth".into(), 0.4), ("scene.bin_wall_height".into(), 0.15)]);
+        let wide = default.with_overrides(&SceneOverrides { n_objects: None, bin_width: Some(0.6), bin_depth: Some(0.4), bin_wall_height: Some(0.15) });
         for bin in [wide.source, wide.target] {
             assert_eq!((bin.inner, bin.wall_height), (Vec2::new(0.6, 0.4), 0.15));
         }

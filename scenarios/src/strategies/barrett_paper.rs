@@ -60,7 +60,8 @@ impl Strategy for BarrettPaper {
     }
 
     fn unsuitable(&self, hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
-        (hand.hand != "barrett_bh8").then(|| format!("barrett_paper is the lab's routine for barrett_bh8, not {}", hand.hand))
+        // the routine's pre-grasp is a tripod: fingers 1 and 2 spread against finger 3
+        (!hand.spreads).then(|| format!("barrett_paper is the lab's routine for barrett_bh8, not {}", hand.name))
     }
 
     fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {

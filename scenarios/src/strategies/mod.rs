@@ -22,7 +22,7 @@ pub use topdown::{SinglePick, TopDown};
 
 use engine::{Quat, Vec3};
 
-use crate::hands::HandParams;
+use crate::hands::{BaselineStrategy, HandParams};
 use crate::trial::Scenario;
 
 /// One object as the robot sees it.
@@ -63,8 +63,8 @@ pub struct Observation {
     pub floor_max: glam::Vec2,
     /// the bin's rim height [m]
     pub rim: f32,
-    /// "poses" (a pose estimator) or "depth"
-    pub kind: &'static str,
+    /// what made it: a pose estimator or the depth camera
+    pub kind: ObservationKind,
     /// where earlier rounds of this trial closed on nothing (grasp centres in the plane): a
     /// strategy may try elsewhere first, as a robot that remembers its misses would
     pub missed: Vec<glam::Vec2>,
@@ -80,12 +80,14 @@ impl Observation {
     }
 }
 
-/// The closing volume of a hand, as a planner needs it: a box below the TCP that the fingers
+/// A hand as a planner needs it: its closing volume (a box below the TCP that the fingers
 /// sweep while closing along the hand's closing axis, and the footprint of the open hand that
-/// must stay clear of the bin's walls.
+/// must stay clear of the bin's walls) and what it can do. Strategies, protocols and the sweep
+/// ask this, never the hand's name.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct HandEnvelope {
-    pub hand: &'static str,
+    /// the model's name, for messages
+    pub name: &'static str,
     /// widest opening across the closing axis (between the fingers' inner faces) [m]
     pub max_opening: f32,
     /// half the width of the swept volume across the closing axis [m]
@@ -121,6 +123,19 @@ pub struct HandEnvelope {
     pub opens_by: OpensBy,
     /// whether the hand spreads its fingers to a plan's `spread` before approaching (Barrett)
     pub spreads: bool,
+    /// the benchmark's baseline for the hand (`[baseline] strategy`)
+    pub baseline: BaselineStrategy,
+    /// the most objects a transfer round aims for (`[baseline] max_p`)
+    pub max_p: u32,
+    /// the scenarios the baseline is for, by `Scenario as usize` (`[baseline] scenarios`)
+    baseline_scenarios: [bool; 2],
+}
+
+impl HandEnvelope {
+    /// whether the hand's baseline is for `scenario`
+    pub fn baseline_supports(&self, scenario: Scenario) -> bool {
+        self.baseline_scenarios[scenario as usize]
+    }
 }
 
 /// How a hand is told to open.
@@ -133,9 +148,15 @@ pub enum OpensBy {
 /// The closing volume of each model, from its parameters where they say it.
 pub fn envelope(hand: &HandParams) -> HandEnvelope {
     use std::f32::consts::FRAC_PI_2;
+    let baseline = hand.baseline();
+    let mut baseline_scenarios = [false; 2];
+    for &s in &baseline.scenarios {
+        baseline_scenarios[s as usize] = true;
+    }
+    let (name, max_p, baseline) = (hand.name(), baseline.max_p, baseline.strategy);
     match hand {
         HandParams::Robotiq2f85(p) => HandEnvelope {
-            hand: "robotiq_2f85",
+            name,
             max_opening: p.geometry.stroke,
             half_width: p.geometry.pad_half_width,
             reach_below: p.geometry.pad_half_length,
@@ -150,6 +171,9 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             can_regrasp: false,
             opens_by: OpensBy::Aperture,
             spreads: false,
+            baseline,
+            max_p,
+            baseline_scenarios,
         },
         // With the spread at 0, fingers 1 and 2 close side by side against finger 3 like a wide
         // parallel gripper across the TCP's y. Open to a 60 mm aperture the fingertips hang
@@ -159,7 +183,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
         HandParams::BarrettBh8(p) => {
             let g = &p.geometry;
             HandEnvelope {
-                hand: "barrett_bh8",
+                name,
                 max_opening: p.aperture(0.0).min(0.16) - 2.0 * g.link_half_thickness,
                 half_width: g.knuckle_offset,
                 reach_below: 0.016 + g.link_half_thickness + 0.004,
@@ -174,12 +198,15 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 can_regrasp: true,
                 opens_by: OpensBy::Aperture,
                 spreads: true,
+                baseline,
+                max_p,
+                baseline_scenarios,
             }
         }
         // [assumption] the SoftHand-2 closes the thumb (at the palm's -y) against the fingers
         // (+y) across a footprint of its palm, about 0.09 x 0.1 m
         HandParams::SoftHand2(p) => HandEnvelope {
-            hand: "softhand2",
+            name,
             max_opening: 0.12,
             half_width: p.palm.half_extents[0],
             reach_below: 0.03,
@@ -194,6 +221,9 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             can_regrasp: false,
             opens_by: OpensBy::Synergies,
             spreads: false,
+            baseline,
+            max_p,
+            baseline_scenarios,
         },
     }
 }
@@ -314,15 +344,34 @@ pub fn builtin(name: &str) -> Option<Box<dyn Strategy>> {
     }
 }
 
-/// The strategy a hand uses for a target: for the SoftHand-2 its cluster-and-drag grasp at
-/// every p (p = 1 is its single-object picking); for the others single-object picking at
-/// p = 1, the planned top-down multi-object grasp otherwise.
+/// Which family of strategies a trial's rounds use (the sweep's `strategy` setting); records
+/// name the strategy that ran (`Strategy::name`: `topdown`, `sop`, `cluster_drag`, ...).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+pub enum StrategyChoice {
+    /// the baselines of SPEC section 6: `default_for` the hand and target
+    #[default]
+    Planned,
+    /// the lab's stochastic Barrett routine (`BarrettPaper`), barrett_bh8 only
+    BarrettPaper,
+}
+
+impl crate::params::Word for StrategyChoice {
+    const ALL: &'static [StrategyChoice] = &[StrategyChoice::Planned, StrategyChoice::BarrettPaper];
+    fn name(self) -> &'static str {
+        match self {
+            StrategyChoice::Planned => "planned",
+            StrategyChoice::BarrettPaper => "barrett_paper",
+        }
+    }
+}
+
+/// The strategy a hand's baseline uses for a target: cluster-and-drag at every p (p = 1 is
+/// its single-object picking), or single-object picking at p = 1 and the planned top-down
+/// multi-object grasp otherwise.
 pub fn default_for(hand: &HandEnvelope, p: u32) -> Box<dyn Strategy> {
-    if hand.hand == "softhand2" {
-        Box::new(ClusterDrag)
-    } else if p <= 1 {
-        Box::new(SinglePick::default())
-    } else {
-        Box::new(TopDown::default())
+    match hand.baseline {
+        BaselineStrategy::ClusterDrag => Box::new(ClusterDrag),
+        BaselineStrategy::Topdown if p <= 1 => Box::new(SinglePick::default()),
+        BaselineStrategy::Topdown => Box::new(TopDown::default()),
     }
 }

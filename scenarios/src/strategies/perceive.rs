@@ -69,6 +69,7 @@ use super::{Observation, ObservedObject};
 use crate::camera::{DepthCamera, DepthImage};
 use crate::objects::geometry::{bounds, natural_rest, support};
 use crate::scenes::BinDef;
+use crate::params::Word;
 
 /// how far inside the bin's inner walls the height map ends [m]
 pub const WALL_MARGIN: f32 = 0.002;
@@ -83,25 +84,17 @@ const TILT_DEADBAND: f32 = 0.05;
 
 /// What a strategy observes: the depth camera's image, segmented by `perceive`, or a pose
 /// estimator's poses (`observe`).
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ObservationKind {
     Depth,
+    #[default]
     Poses,
 }
 
-impl ObservationKind {
-    /// The kind of a `strategy.observation` override: its index in
-    /// `sweep::Setting::Observation`'s choices (0 depth, 1 poses).
-    pub fn from_code(code: f64) -> ObservationKind {
-        if code == 0.0 {
-            ObservationKind::Depth
-        } else {
-            ObservationKind::Poses
-        }
-    }
-
+impl Word for ObservationKind {
+    const ALL: &'static [ObservationKind] = &[ObservationKind::Depth, ObservationKind::Poses];
     /// "depth" or "poses", as records say
-    pub fn name(self) -> &'static str {
+    fn name(self) -> &'static str {
         match self {
             ObservationKind::Depth => "depth",
             ObservationKind::Poses => "poses",
@@ -609,5 +602,5 @@ pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Ob
             ObservedObject { position: s.centre, rotation: turn * hint.rest, half_extents, yaw: s.yaw, footprint: h.truncate() }
         })
         .collect();
-    Observation { objects, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: "depth", missed: Vec::new() }
+    Observation { objects, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: ObservationKind::Depth, missed: Vec::new() }
 }

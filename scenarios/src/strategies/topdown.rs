@@ -26,13 +26,14 @@
 //! two sides differ (fingers 1 and 2 side by side, 75 mm across, facing finger 3 alone, 25 mm),
 //! so its grasps are tried with the closing axis either way round: finger 3 goes where the
 //! neighbours are. That took Barrett single picks on 12-cube surfaces from 75 to 94 of 100
-//! (`SET=scene.n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`; the tests'
+//! (`SET=n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`; the tests'
 //! seeds, `SEEDS=test ... 40`: 30 to 37).
 
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Pushes, Strategy};
+use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, OpensBy, Pushes, Strategy};
+use crate::hands::BaselineStrategy;
 use crate::trial::Scenario;
 
 /// clearance each side of the set when opening [m]
@@ -234,7 +235,7 @@ const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
 /// clearances each side of the object a single pick tries [m]: narrower openings land the
 /// fingers nearer the object, off its neighbours (Barrett on 12-cube surfaces,
-/// `SET=scene.n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`: 62 of 100 with
+/// `SET=n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`: 62 of 100 with
 /// 12 mm only, 75 with 7 and 4 mm too; on 6 cubes 95 and 96). Among equally ranked
 /// candidates the wider wins: 4 mm is twice the pose estimate's noise.
 const SINGLE_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
@@ -325,7 +326,7 @@ impl Strategy for TopDown {
     }
 
     fn unsuitable(&self, hand: &HandEnvelope, _scenario: Scenario) -> Option<String> {
-        (hand.hand == "softhand2").then(|| "the top-down multi-object grasp is for robotiq_2f85 and barrett_bh8".to_string())
+        (hand.opens_by != OpensBy::Aperture).then(|| format!("the top-down multi-object grasp is for hands that open to an aperture, not {}", hand.name))
     }
 
     fn plan(&self, observation: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
@@ -339,12 +340,15 @@ impl Strategy for SinglePick {
     }
 
     fn unsuitable(&self, hand: &HandEnvelope, scenario: Scenario) -> Option<String> {
-        (hand.hand == "softhand2").then(|| super::ClusterDrag.unsuitable(hand, scenario)).flatten()
+        match hand.baseline {
+            BaselineStrategy::ClusterDrag => super::ClusterDrag.unsuitable(hand, scenario),
+            BaselineStrategy::Topdown => TopDown::default().unsuitable(hand, scenario),
+        }
     }
 
-    /// The top-down pick of one object; the SoftHand-2 picks one by its cluster-and-drag grasp.
+    /// The top-down pick of one object; a cluster-and-drag hand picks one by its own grasp.
     fn plan(&self, observation: &Observation, hand: &HandEnvelope, _p: u32) -> Option<GraspPlan> {
-        if hand.hand == "softhand2" {
+        if hand.baseline == BaselineStrategy::ClusterDrag {
             return super::ClusterDrag.plan(observation, hand, 1);
         }
         best_plan(observation, hand, 1).map(|mut plan| {

@@ -21,7 +21,7 @@
 
 use super::plan::Plan;
 use super::runner::default_n_objects;
-use super::settings::{number_setting, Setting};
+use crate::params::TrialParams;
 use crate::trial::{CellKey, Protocol, TrialRecord, TrialStatus};
 
 /// The running estimate of the time a shard has left (see the top of this file).
@@ -36,13 +36,11 @@ pub struct Eta {
 }
 
 /// Units of work of a trial of `cell` with these settings: 1 for OPO, k for APT and PTA.
-pub fn work_units(cell: &CellKey, settings: &[(String, f64)]) -> u64 {
+pub fn work_units(cell: &CellKey, params: &TrialParams) -> u64 {
     match cell.protocol {
         Protocol::Opo => 1,
         Protocol::Apt => cell.target.max(1) as u64,
-        Protocol::Pta => number_setting(settings, Setting::NObjects)
-            .map_or_else(|| default_n_objects(&cell.object, cell.scenario, cell.protocol, cell.target, settings), |n| n as u32)
-            .max(1) as u64,
+        Protocol::Pta => params.scene.n_objects.unwrap_or_else(|| default_n_objects(&cell.object, cell.scenario, cell.protocol, cell.target, &params.scene)).max(1) as u64,
     }
 }
 
@@ -54,7 +52,7 @@ impl Eta {
     /// The estimate for running the trials at sweep `indices` of `plan` on `threads` workers
     /// (skipped cells' trials among them are left out).
     pub fn new(plan: &Plan, indices: impl IntoIterator<Item = u64>, threads: usize) -> Eta {
-        let units: Vec<u64> = plan.cells.iter().map(|c| work_units(&c.key, &c.settings)).collect();
+        let units: Vec<u64> = plan.cells.iter().map(|c| work_units(&c.key, &c.params)).collect();
         let mut left_units = [0u64; 3];
         for index in indices {
             let cell = (index / plan.trials as u64) as usize;
@@ -70,7 +68,7 @@ impl Eta {
         if record.status == TrialStatus::Skipped {
             return;
         }
-        let (p, units) = (slot(record.spec.cell.protocol), work_units(&record.spec.cell, &record.spec.overrides));
+        let (p, units) = (slot(record.spec.cell.protocol), work_units(&record.spec.cell, &record.spec.params));
         self.left_units[p] = self.left_units[p].saturating_sub(units);
         self.done_units[p] += units;
         self.done_seconds[p] += record.wall_seconds.max(0.0);
@@ -103,7 +101,7 @@ mod tests {
     const SWEEP: &str = "name='t'\nseed=1\ntrials=10\nhands=['robotiq_2f85']\nobjects=['cube_m_s']\nscenarios=['pile']\ncalibrate=false\n[[protocol]]\nkind='opo'\ntargets=[2]\n[[protocol]]\nkind='apt'\ntargets=[5]\n[[protocol]]\nkind='pta'\n[overrides]\nn_objects=8\n";
 
     fn finished(plan: &Plan, index: u64, wall: f64) -> TrialRecord {
-        let mut r = TrialRecord::empty(plan.spec(index), "supported".into(), "depth".into(), TrialStatus::Ok);
+        let mut r = TrialRecord::empty(plan.spec(index), Default::default(), Default::default(), TrialStatus::Ok);
         r.wall_seconds = wall;
         r
     }

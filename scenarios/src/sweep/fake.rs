@@ -11,9 +11,9 @@
 use std::time::{Duration, Instant};
 
 use super::file::Sweep;
-use super::names;
+use crate::hands::HandParams;
+use crate::strategies::{default_for, envelope};
 use super::runner::{check_sweep, default_n_objects, SkippedCell, TrialRunner};
-use super::settings::{number_setting, word_setting, Setting};
 use super::SweepError;
 use crate::rng::Rng;
 use crate::trial::{Protocol, RoundFailure, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
@@ -57,12 +57,17 @@ impl TrialRunner for FakeRunner {
         record
     }
 
-    /// The sweep's checks, and SoftHand-2 kept off piles as its baseline is (SPEC section 6).
+    /// The sweep's checks, and the cells a hand's baseline is not for skipped, as the
+    /// protocol runner skips them (SPEC section 6: SoftHand-2 on surfaces only).
     fn validate(&self, sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         check_sweep(sweep)?;
         let cells = sweep.cells().into_iter().filter(|c| c.variant == 0);
         Ok(cells
-            .filter_map(|c| names::hand_scenario(&c.key.hand, c.key.scenario).err().map(|reason| SkippedCell { cell: c.key, reason, variant: None }))
+            .filter_map(|c| {
+                let env = envelope(&HandParams::builtin(&c.key.hand).ok()?);
+                let reason = default_for(&env, c.key.target.max(1)).unsuitable(&env, c.key.scenario)?;
+                Some(SkippedCell { cell: c.key, reason, variant: None })
+            })
             .collect())
     }
 
@@ -72,11 +77,10 @@ impl TrialRunner for FakeRunner {
 }
 
 /// A record made from the spec's seed alone (`wall_seconds` zero).
-pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>) -> TrialRecord {
+pub fn fake_record(spec: &TrialSpec, label: &'static str, rounds: &mut Vec<RoundRecord>) -> TrialRecord {
     let mut rng = Rng::new(spec.seed);
     let key = &spec.cell;
-    let n_objects = number_setting(&spec.overrides, Setting::NObjects)
-        .map_or_else(|| default_n_objects(&key.object, key.scenario, key.protocol, key.target, &spec.overrides), |n| n as u32);
+    let n_objects = spec.params.scene.n_objects.unwrap_or_else(|| default_n_objects(&key.object, key.scenario, key.protocol, key.target, &spec.params.scene));
     rounds.clear();
 
     // one OPO round aiming at p: usually p, sometimes one off
@@ -182,9 +186,9 @@ pub fn fake_record(spec: &TrialSpec, label: &str, rounds: &mut Vec<RoundRecord>)
     };
     TrialRecord {
         spec: spec.clone(),
-        strategy: label.to_string(),
-        counting: word_setting(&spec.overrides, Setting::Counting, "supported").to_string(),
-        observation: word_setting(&spec.overrides, Setting::Observation, "poses").to_string(),
+        strategy: label,
+        counting: spec.params.counting(),
+        observation: spec.params.observation(),
         n_objects,
         q,
         success,

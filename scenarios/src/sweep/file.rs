@@ -13,7 +13,8 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::names;
-use super::settings::{settings_text, Setting};
+use super::settings::{self, Setting, SettingValue};
+use crate::params::TrialParams;
 use super::SweepError;
 use crate::rng::name_key;
 use crate::trial::{CellKey, Protocol, Scenario};
@@ -33,7 +34,7 @@ pub struct ProtocolTargets {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Override {
     pub setting: Setting,
-    pub values: Vec<f64>,
+    pub values: Vec<SettingValue>,
 }
 
 /// A sweep, read and checked.
@@ -67,8 +68,8 @@ pub struct Cell {
     pub key: CellKey,
     /// index of the `[overrides]` combination, from 0
     pub variant: u32,
-    /// the settings of this variant as `TrialSpec::overrides` carries them, in `Setting::ALL` order
-    pub settings: Vec<(String, f64)>,
+    /// the parameters of this variant, which every trial of the cell carries
+    pub params: TrialParams,
     /// added for the metrics, not asked for by the file
     pub calibration: bool,
 }
@@ -81,7 +82,7 @@ impl Cell {
 
     /// `friction=0.3,counting=height`
     pub fn settings_text(&self) -> String {
-        settings_text(&self.settings)
+        self.params.text()
     }
 }
 
@@ -227,9 +228,9 @@ impl Sweep {
             }
             let mut values = Vec::new();
             for item in items {
-                let v = setting.parse(item).map_err(|m| SweepError::input(format!("{}{m}", at(value.span(), &here))))?;
+                let v = settings::parse(setting, item).map_err(|m| SweepError::input(format!("{}{m}", at(value.span(), &here))))?;
                 if values.contains(&v) {
-                    return Err(SweepError::input(format!("{}{} is listed twice", at(value.span(), &here), setting.text(v))));
+                    return Err(SweepError::input(format!("{}{} is listed twice", at(value.span(), &here), v.text())));
                 }
                 values.push(v);
             }
@@ -265,10 +266,10 @@ impl Sweep {
 
     /// The override combinations: every choice of one value per setting, the last setting
     /// changing fastest. One empty combination when there are no overrides.
-    pub fn variants(&self) -> Vec<Vec<(String, f64)>> {
-        let mut out = vec![Vec::new()];
+    pub fn variants(&self) -> Vec<TrialParams> {
+        let mut out = vec![TrialParams::default()];
         for o in &self.overrides {
-            out = out.into_iter().flat_map(|v| o.values.iter().map(move |x| [v.clone(), vec![(o.setting.key().to_string(), *x)]].concat())).collect();
+            out = out.into_iter().flat_map(|params| o.values.iter().map(move |v| params.clone().with(*v))).collect();
         }
         out
     }
@@ -311,9 +312,9 @@ impl Sweep {
         let variants = self.variants();
         let mut cells = Vec::with_capacity(keys.len() * variants.len());
         for (key, calibration) in keys {
-            for (variant, settings) in variants.iter().enumerate() {
+            for (variant, params) in variants.iter().enumerate() {
                 let index = cells.len() as u32;
-                cells.push(Cell { index, key: key.clone(), variant: variant as u32, settings: settings.clone(), calibration });
+                cells.push(Cell { index, key: key.clone(), variant: variant as u32, params: params.clone(), calibration });
             }
         }
         cells
@@ -349,6 +350,7 @@ fn toml_error(origin: &str, text: &str, e: &toml::de::Error) -> SweepError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::protocols::Counting;
 
     const SMALL: &str = r#"
 name = "small"
@@ -383,7 +385,7 @@ counting = "height"
         assert!(calib.iter().all(|k| *k == (Protocol::Opo, 1) || *k == (Protocol::Apt, 1)));
         assert_eq!(cells[0].settings_text(), "friction=0.3,counting=height");
         assert_eq!(cells[1].settings_text(), "friction=0.8,counting=height");
-        assert_eq!(cells[0].settings, [("object.friction".to_string(), 0.3), ("protocol.counting".to_string(), 1.0)]);
+        assert_eq!(cells[0].params.values(), [SettingValue::Friction(0.3), SettingValue::Counting(Counting::Height)]);
     }
 
     #[test]

@@ -4,7 +4,6 @@
 //! name (`objects::UnknownName`).
 
 use crate::objects::{Catalogue, ObjectSet, UnknownName};
-use crate::trial::Scenario;
 
 /// The three hands of SPEC section 5.
 pub const HANDS: [&str; 3] = crate::hands::HAND_NAMES;
@@ -40,15 +39,6 @@ pub fn strategies() -> Vec<(&'static str, &'static str)> {
         _ => "",
     };
     crate::strategies::STRATEGY_NAMES.iter().map(|&n| (n, doc(n))).collect()
-}
-
-/// SPEC section 6's rule for the baselines: SoftHand-2's strategy is for surfaces; `Err` gives
-/// the reason. (The fake runner applies it; the protocol runner asks its strategies.)
-pub fn hand_scenario(hand: &str, scenario: Scenario) -> Result<(), String> {
-    match (hand, scenario) {
-        ("softhand2", Scenario::Pile) => Err("the softhand2 baseline (cluster, push and drag, SPEC section 6) is for the surface scenario only".to_string()),
-        _ => Ok(()),
-    }
 }
 
 /// `unknown hand 'robotq'; did you mean 'robotiq_2f85'?` (or the known names when none is near)

@@ -116,7 +116,7 @@ impl Plan {
             trial,
             seed: trial_seed(self.seed, &cell.key_text(), trial),
             scene_seed: crate::trial::scene_seed(self.seed, &cell.key.object, cell.key.scenario, trial),
-            overrides: cell.settings.clone(),
+            params: cell.params.clone(),
         }
     }
 

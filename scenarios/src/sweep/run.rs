@@ -30,8 +30,8 @@ use super::eta::Eta;
 use super::file::Sweep;
 use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
-use super::settings::{settings_text, word_setting, Setting};
 use super::SweepError;
+use crate::params::Word;
 use crate::output::{RoundRow, TableWriter, TrialRow};
 use crate::trial::{StatusCounts, TrialRecord, TrialSpec, TrialStatus};
 
@@ -385,8 +385,7 @@ fn write_in_order(
 
 /// The record of a trial whose cell is skipped: zeros, `feasible` false, status `skipped`.
 pub fn skipped_record(spec: TrialSpec) -> TrialRecord {
-    let counting = word_setting(&spec.overrides, Setting::Counting, "supported").to_string();
-    let observation = word_setting(&spec.overrides, Setting::Observation, "poses").to_string();
+    let (counting, observation) = (spec.params.counting(), spec.params.observation());
     TrialRecord::empty(spec, counting, observation, TrialStatus::Skipped)
 }
 
@@ -428,7 +427,7 @@ impl Parts {
             self.open = Some((trials, rounds, Instant::now()));
         }
         let (trials, rounds, opened) = self.open.as_mut().expect("opened above");
-        let settings = settings_text(&r.spec.overrides);
+        let settings = r.spec.params.text();
         let key = &r.spec.cell;
         trials.push(&TrialRow {
             trial_id: r.spec.trial_id,
@@ -455,9 +454,9 @@ impl Parts {
             status: r.status.name(),
             sim_steps: r.sim_steps,
             wall_seconds: r.wall_seconds,
-            strategy: r.strategy.clone(),
-            counting: r.counting.clone(),
-            observation: r.observation.clone(),
+            strategy: r.strategy.to_string(),
+            counting: r.counting.name().to_string(),
+            observation: r.observation.name().to_string(),
             variant,
             settings,
             message: r.message.clone(),

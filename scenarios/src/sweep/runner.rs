@@ -9,9 +9,9 @@
 
 use super::file::Sweep;
 use super::names;
-use super::settings::{number_setting, Setting};
 use super::SweepError;
 use crate::objects::Catalogue;
+use crate::params::SceneOverrides;
 use crate::scenes::{trial_count, Layout};
 use crate::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialSpec};
 
@@ -49,9 +49,9 @@ pub struct SkippedCell {
 /// Objects in a cell's scene when the sweep does not set `n_objects`: what the trial runner
 /// builds (`scenes::trial_count`: 30 in a pile, 12 on a surface, fewer for large objects, an
 /// APT pile at least the target plus 5); for a name outside the catalogue, 30 or 12.
-pub fn default_n_objects(object: &str, scenario: Scenario, protocol: Protocol, target: u32, overrides: &[(String, f64)]) -> u32 {
+pub fn default_n_objects(object: &str, scenario: Scenario, protocol: Protocol, target: u32, scene: &SceneOverrides) -> u32 {
     match Catalogue::builtin().get(object) {
-        Ok(def) => trial_count(def, scenario, protocol, target, &Layout::default().apply_overrides(overrides)),
+        Ok(def) => trial_count(def, scenario, protocol, target, &Layout::default().with_overrides(scene)),
         Err(_) => match scenario {
             Scenario::Pile => 30,
             Scenario::Surface => 12,
@@ -80,7 +80,7 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
 
     // targets against an n_objects the file sets: the user's number, so an error
     for variant in sweep.variants() {
-        let Some(n) = number_setting(&variant, Setting::NObjects).map(|n| n as u32) else { continue };
+        let Some(n) = variant.scene.n_objects else { continue };
         // the count is the same in every scene: the message names the first
         let (Some(scenario), Some(object)) = (sweep.scenarios.first(), sweep.objects.first()) else { continue };
         for (i, p) in sweep.protocols.iter().enumerate() {
@@ -102,11 +102,11 @@ pub fn check_sweep(sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
     // scene can hold, such as APT 10 on a surface of large objects; those cells are skipped
     let mut skipped = Vec::new();
     for cell in sweep.cells() {
-        if number_setting(&cell.settings, Setting::NObjects).is_some() {
+        if cell.params.scene.n_objects.is_some() {
             continue;
         }
         let k = &cell.key;
-        let n = default_n_objects(&k.object, k.scenario, k.protocol, k.target, &cell.settings);
+        let n = default_n_objects(&k.object, k.scenario, k.protocol, k.target, &cell.params.scene);
         if k.target > n {
             let reason = format!(
                 "{} target {} is more than the {n} objects a {} scene of {} holds by default; set n_objects to change it",

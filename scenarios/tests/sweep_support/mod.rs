@@ -12,6 +12,8 @@ use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, U
 use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use scenarios::rng::Rng;
+use scenarios::protocols::Counting;
+use scenarios::strategies::ObservationKind;
 use scenarios::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::trial::{Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
@@ -112,9 +114,9 @@ impl TrialRunner for SeedRunner {
         let sum = |f: fn(&RoundRecord) -> f64| scratch.iter().map(f).sum::<f64>();
         TrialRecord {
             spec: spec.clone(),
-            strategy: "seed_test".into(),
-            counting: "supported".into(),
-            observation: "depth".into(),
+            strategy: "seed_test",
+            counting: Counting::Supported,
+            observation: ObservationKind::Depth,
             n_objects: 6,
             q,
             success: q == spec.cell.target,

@@ -37,7 +37,7 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, Pushes, Strategy};
+use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, OpensBy, Pushes, Strategy};
 use crate::trial::Scenario;
 
 mod pushes;
@@ -86,10 +86,13 @@ impl Strategy for ClusterDrag {
     }
 
     fn unsuitable(&self, hand: &HandEnvelope, scenario: Scenario) -> Option<String> {
-        if hand.hand != "softhand2" {
-            return Some(format!("cluster_drag is the softhand2 baseline, not {}'s", hand.hand));
+        if hand.opens_by != OpensBy::Synergies {
+            return Some(format!("cluster_drag is for a hand that pre-shapes by synergies (softhand2), not {}", hand.name));
         }
-        (scenario == Scenario::Pile).then(|| "the softhand2 baseline (cluster, push and drag, SPEC section 6) is for the surface scenario only".to_string())
+        (!hand.baseline_supports(scenario)).then(|| {
+            let only: Vec<&str> = Scenario::ALL.into_iter().filter(|&s| hand.baseline_supports(s)).map(Scenario::name).collect();
+            format!("the {} baseline (cluster, push and drag, SPEC section 6) is for the {} scenario only", hand.name, only.join(" and "))
+        })
     }
 
     fn plan(&self, obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
