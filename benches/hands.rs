@@ -182,10 +182,10 @@ fn run(scene: &SceneDesc, c: &Config, cycle_steps: u64, repeats: usize) -> Outco
         }
         // objects above the bin's walls: held by the hand
         held = (0..model.body_count())
-            .filter(|&i| model.body_kind[i] == BodyKind::Dynamic && !hand.as_ref().is_some_and(|h| h.links.iter().any(|l| l.body as usize == i)))
+            .filter(|&i| model.body_kind()[i] == BodyKind::Dynamic && !hand.as_ref().is_some_and(|h| h.links.iter().any(|l| l.body as usize == i)))
             .filter(|&i| state.body_center[i].z > scene.wall_height + 0.02)
             .count();
     }
     walls.sort_by(f64::total_cmp);
-    Outcome { bodies: model.body_count(), joints: model.joints.len(), steps, wall: walls[walls.len() / 2], held }
+    Outcome { bodies: model.body_count(), joints: model.joints().len(), steps, wall: walls[walls.len() / 2], held }
 }

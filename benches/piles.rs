@@ -251,24 +251,25 @@ struct Ours<'a> {
 impl Ours<'_> {
     fn run(&self, steps: u64) -> (f64, State, StageTimes) {
         let mut state = State::new(&self.model);
-        let mut ws = Workspace { timing: true, ..Workspace::default() };
+        let mut ws = Workspace::new();
+        ws.timing = true;
         let t0 = Instant::now();
         for _ in 0..steps {
             step(&self.model, &mut state, &mut ws);
         }
-        (t0.elapsed().as_secs_f64(), state, ws.times)
+        (t0.elapsed().as_secs_f64(), state, ws.times())
     }
 
     fn figures(&self, state: &State) -> (f32, f32, f64, usize, usize, String) {
         let m = &self.model;
         let placed: Vec<(Pose, &dyn ParryShape, bool)> = (0..m.body_count())
             .filter_map(|i| {
-                let shape = &m.body_shape[i];
+                let shape = &m.body_shape()[i];
                 let pose = shape.parry_pose(state.body_position(m, i as u32), state.body_rotation[i]);
-                Some((pose, shape.parry.as_deref()?, m.body_kind[i] == BodyKind::Dynamic))
+                Some((pose, shape.parry.as_deref()?, m.body_kind()[i] == BodyKind::Dynamic))
             })
             .collect();
-        let inside = (0..m.body_count()).filter(|&i| m.body_kind[i] == BodyKind::Dynamic && self.scene.is_inside(state.body_position(m, i as u32))).count();
+        let inside = (0..m.body_count()).filter(|&i| m.body_kind()[i] == BodyKind::Dynamic && self.scene.is_inside(state.body_position(m, i as u32))).count();
         (state.max_penetration(), exact_penetration(&placed), state.kinetic_energy(m), inside, state.contact_count(), state.status.to_string())
     }
 

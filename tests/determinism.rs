@@ -34,7 +34,7 @@ fn worlds(model: &Model, n: usize) -> Vec<State> {
         .map(|w| {
             let mut s = State::new(model);
             for i in 0..model.body_count() {
-                if model.body_kind[i] == mogbench::engine::BodyKind::Dynamic {
+                if model.body_kind()[i] == mogbench::engine::BodyKind::Dynamic {
                     let push = Vec3::new(0.01 * w as f32, -0.005 * (i % 3) as f32, 0.0);
                     s.set_body_velocity(model, i as u32, push, Vec3::ZERO);
                 }

@@ -219,7 +219,7 @@ fn spinning_box(w0: Vec3) -> (mogbench::engine::World, u32) {
 fn momentum_and_energy(w: &mogbench::engine::World, body: u32) -> (Vec3, f32) {
     let i = body as usize;
     let r = mogbench::engine::Mat3::from_quat(w.state.body_rotation[i]);
-    let inertia = r * w.model.body_inertia[i] * r.transpose();
+    let inertia = r * w.model.body_inertia()[i] * r.transpose();
     let omega = w.state.body_angular_velocity[i];
     let l = inertia * omega;
     (l, 0.5 * omega.dot(l))
@@ -262,7 +262,7 @@ fn a_box_spun_about_its_intermediate_axis_flips_at_the_period_of_eulers_equation
     let w0 = Vec3::new(0.05, 6.0, 0.05);
     let (mut w, body) = spinning_box(w0);
     let i = body as usize;
-    let inertia = Vec3::new(w.model.body_inertia[i].x_axis.x, w.model.body_inertia[i].y_axis.y, w.model.body_inertia[i].z_axis.z);
+    let inertia = Vec3::new(w.model.body_inertia()[i].x_axis.x, w.model.body_inertia()[i].y_axis.y, w.model.body_inertia()[i].z_axis.z);
     let seconds = 8.0;
     // times at which the body-frame y spin changes sign
     let flips = |samples: &[(f32, f32)]| samples.windows(2).filter(|p| p[0].1.signum() != p[1].1.signum()).map(|p| p[1].0).collect::<Vec<f32>>();

@@ -102,7 +102,7 @@ fn energy_does_not_rise_while_a_pile_settles() {
     let energy = |w: &mogbench::engine::World| {
         let mut pe = 0.0f64;
         for i in 0..model.body_count() {
-            pe += (model.body_mass[i] * G * w.state.body_center[i].z) as f64;
+            pe += (model.body_mass()[i] * G * w.state.body_center[i].z) as f64;
         }
         pe + w.state.kinetic_energy(&model)
     };

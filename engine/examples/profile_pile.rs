@@ -38,7 +38,7 @@ fn main() {
     for _ in 0..steps {
         world.step();
     }
-    let t = world.workspace.times;
+    let t = world.workspace.times();
     println!(
         "{steps} steps in {:.1} ms: collide {:.1} prepare {:.1} solve {:.1} finish {:.1}; pen {:.3} mm",
         t0.elapsed().as_secs_f64() * 1e3,

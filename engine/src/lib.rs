@@ -26,5 +26,5 @@ pub use model::{
     MotorCommand, Settings, ShapeDef, SpringDef,
 };
 pub use state::{State, Status};
-pub use step::{step, Workspace};
+pub use step::{step, update_contacts, Workspace};
 pub use world::World;

@@ -146,7 +146,7 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
         for l in &w.hand.hand().links {
             let i = l.body as usize;
             let c = w.state.body_position(w.model(), l.body);
-            let h = w.model().body_shape[i].world_half_extents(w.state.body_rotation[i]);
+            let h = w.model().body_shape()[i].world_half_extents(w.state.body_rotation[i]);
             let (lo, hi) = (c - h, c + h);
             println!("   {} z {:.3}..{:.3} x {:.3}..{:.3} y {:.3}..{:.3}", l.name, lo.z, hi.z, lo.x, hi.x, lo.y, hi.y);
         }

@@ -76,7 +76,7 @@ fn main() {
             for l in &world.hand.hand().links {
                 let i = l.body as usize;
                 let c = world.state.body_position(world.model(), l.body) - home;
-                let h = world.model().body_shape[i].world_half_extents(world.state.body_rotation[i]);
+                let h = world.model().body_shape()[i].world_half_extents(world.state.body_rotation[i]);
                 lo = lo.min(c - h);
                 hi = hi.max(c + h);
                 if l.fingertip {
@@ -103,7 +103,7 @@ fn main() {
                 for (name, body) in world.hand.hand().links.iter().map(|l| (l.name.as_str(), l.body)).chain([("palm", palm)]) {
                     let i = body as usize;
                     let c = world.state.body_position(world.model(), body) - home;
-                    let h = world.model().body_shape[i].world_half_extents(world.state.body_rotation[i]);
+                    let h = world.model().body_shape()[i].world_half_extents(world.state.body_rotation[i]);
                     println!("  closed {name} ({:.3},{:.3},{:.3})..({:.3},{:.3},{:.3})", c.x - h.x, c.y - h.y, c.z - h.z, c.x + h.x, c.y + h.y, c.z + h.z);
                 }
             }

@@ -352,7 +352,7 @@ mod tests {
             let model = build_model(&d, d.settings());
             let mut state = State::new(&model);
             let mut ws = Workspace::new();
-            ws.narrow.update(&model, &mut state);
+            engine::update_contacts(&model, &mut state, &mut ws);
             assert_eq!(state.max_penetration(), 0.0, "{s}: bodies overlap at the start");
             assert_eq!(state.contact_count(), 0, "{s}: bodies touch at the start");
             for b in d.bodies.iter().filter(|b| b.kind == BodyKind::Dynamic) {

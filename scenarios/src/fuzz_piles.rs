@@ -103,7 +103,7 @@ fn shape(rng: &mut Rng) -> ShapeDef {
 pub fn run(seed: u64, seconds: f32, ws: &mut Workspace) -> FuzzOutcome {
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let (model, mut state) = pile(seed);
-        let steps = (seconds / model.settings.dt).round() as u64;
+        let steps = (seconds / model.settings().dt).round() as u64;
         for _ in 0..steps {
             engine::step(&model, &mut state, ws);
             if !state.status.is_running() {
@@ -113,7 +113,7 @@ pub fn run(seed: u64, seconds: f32, ws: &mut Workspace) -> FuzzOutcome {
         match &state.status {
             Status::Diverged { .. } => FuzzOutcome::Diverged(state.status.to_string()),
             Status::Running => match first_not_finite(&state) {
-                Some(body) => FuzzOutcome::NotFinite(format!("{} is not finite at step {}", model.body_name[body], state.step)),
+                Some(body) => FuzzOutcome::NotFinite(format!("{} is not finite at step {}", model.body_name()[body], state.step)),
                 None => FuzzOutcome::Ran,
             },
         }

@@ -105,7 +105,7 @@ fn simple_shapes_show_their_tops() {
 fn brute_force(model: &Model, state: &State, origin: Vec3, dir: Vec3) -> (f32, u32) {
     let mut best = (f32::INFINITY, NO_HIT);
     for b in 0..model.body_count() {
-        let shape = &model.body_shape[b];
+        let shape = &model.body_shape()[b];
         let p = state.body_position(model, b as u32);
         let q = state.body_rotation[b];
         let (o, d) = (q.inverse() * (origin - p), q.inverse() * dir);

@@ -28,10 +28,10 @@ fn the_generator_covers_every_shape_size_and_speed_it_promises() {
         let (model, state) = pile(seed);
         assert_eq!(pile(seed).1.body_center, state.body_center, "the same seed, the same pile");
         for i in 0..model.body_count() {
-            if model.body_kind[i] != engine::BodyKind::Dynamic {
+            if model.body_kind()[i] != engine::BodyKind::Dynamic {
                 continue;
             }
-            let shape = &model.body_shape[i];
+            let shape = &model.body_shape()[i];
             if !kinds.contains(&shape.kind) {
                 kinds.push(shape.kind);
             }
@@ -39,8 +39,8 @@ fn the_generator_covers_every_shape_size_and_speed_it_promises() {
             smallest = smallest.min(extent.min_element());
             largest = largest.max(extent.max_element());
             fastest = fastest.max(state.body_velocity[i].length());
-            heaviest = heaviest.max(model.body_mass[i]);
-            lightest = lightest.min(model.body_mass[i]);
+            heaviest = heaviest.max(model.body_mass()[i]);
+            lightest = lightest.min(model.body_mass()[i]);
         }
     }
     for kind in [ShapeKind::Sphere, ShapeKind::Box, ShapeKind::Cylinder, ShapeKind::Cone, ShapeKind::Capsule, ShapeKind::Ellipsoid, ShapeKind::Convex] {

@@ -231,7 +231,7 @@ fn closing_on_nothing_ends_at_the_joint_limits() {
                 continue;
             }
             let (q, _, _) = sim.joint(&j.name);
-            let (_, upper) = sim.model.joints[j.id as usize].limits.unwrap();
+            let (_, upper) = sim.model.joints()[j.id as usize].limits.unwrap();
             assert!((q - upper).abs() < 0.03 * upper.max(0.05), "{model}: {} at {q}, its limit is {upper}", j.name);
         }
     }
@@ -345,7 +345,7 @@ fn barrett_tripod_opening_stands_the_fingertips_equally_far_from_where_they_clos
             .iter()
             .map(|name| {
                 let i = sim.hand.link(name).unwrap().body as usize;
-                let (c, r, h) = (sim.state.body_position(&sim.model, i as BodyId), sim.state.body_rotation[i], sim.model.body_shape[i].local_half_extents);
+                let (c, r, h) = (sim.state.body_position(&sim.model, i as BodyId), sim.state.body_rotation[i], sim.model.body_shape()[i].local_half_extents);
                 let corners = (0..8).map(|k| c + r * (h * Vec3::new([-1.0, 1.0][k & 1], [-1.0, 1.0][(k >> 1) & 1], [-1.0, 1.0][k >> 2])));
                 corners.map(|q| q.truncate().distance(meeting)).fold(f32::INFINITY, f32::min)
             })

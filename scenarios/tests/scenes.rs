@@ -56,15 +56,15 @@ fn scene_bodies_are_contiguous_and_named() {
     let model = b.build().unwrap();
     assert_eq!(bodies.range(), 1..1 + 1 + 8 + 7);
     assert_eq!(bodies.objects.len(), 7);
-    assert_eq!(model.body_name[bodies.ground as usize], "ground");
-    assert_eq!(model.body_name[bodies.source.walls[0] as usize], "source_wall_px");
-    assert_eq!(model.body_name[bodies.target.walls[3] as usize], "target_wall_ny");
-    assert_eq!(model.body_name[bodies.objects[6] as usize], "cube_m_s_6");
+    assert_eq!(model.body_name()[bodies.ground as usize], "ground");
+    assert_eq!(model.body_name()[bodies.source.walls[0] as usize], "source_wall_px");
+    assert_eq!(model.body_name()[bodies.target.walls[3] as usize], "target_wall_ny");
+    assert_eq!(model.body_name()[bodies.objects[6] as usize], "cube_m_s_6");
     assert_eq!(bodies.statics().count(), 9);
     // objects against the bin at the objects' friction
     let pair = model.combine_materials(bodies.object_material, bodies.bin_material);
     assert_eq!(pair.friction, 0.5);
-    let o = model.body_mass[bodies.objects[0] as usize];
+    let o = model.body_mass()[bodies.objects[0] as usize];
     assert!((o - 0.042875).abs() < 1e-6, "35 mm cube at 1000 kg/m^3: {o}");
 }
 
@@ -77,7 +77,7 @@ fn initial_overlap(s: &SceneSpec) -> (f32, usize) {
     let model = b.build().unwrap();
     let mut state = State::new(&model);
     let mut ws = Workspace::new();
-    ws.narrow.update(&model, &mut state);
+    engine::update_contacts(&model, &mut state, &mut ws);
     (state.max_penetration(), state.contact_count())
 }
 

@@ -134,36 +134,38 @@ pub struct PairMaterial {
     pub restitution: f32,
 }
 
+/// A built world description, shared read-only by every state of it: its fields are the
+/// engine's, read through the accessors below, so nothing can undo what `build` checked.
 pub struct Model {
-    pub settings: Settings,
-    pub materials: Vec<MaterialDef>,
+    pub(crate) settings: Settings,
+    pub(crate) materials: Vec<MaterialDef>,
     /// explicit pair values that replace the combining rule, sorted by (a, b) with a <= b
-    pub material_pairs: Vec<(MaterialId, MaterialId, PairMaterial)>,
+    pub(crate) material_pairs: Vec<(MaterialId, MaterialId, PairMaterial)>,
 
     /// body name, one per body
-    pub body_name: Vec<String>,
-    pub body_kind: Vec<BodyKind>,
-    pub body_shape: Vec<Shape>,
-    pub body_material: Vec<MaterialId>,
-    pub body_group: Vec<u32>,
+    pub(crate) body_name: Vec<String>,
+    pub(crate) body_kind: Vec<BodyKind>,
+    pub(crate) body_shape: Vec<Shape>,
+    pub(crate) body_material: Vec<MaterialId>,
+    pub(crate) body_group: Vec<u32>,
     /// mass [kg]; zero for static and kinematic bodies
-    pub body_mass: Vec<f32>,
+    pub(crate) body_mass: Vec<f32>,
     /// inverse mass [1/kg]; zero for static and kinematic bodies
-    pub body_inv_mass: Vec<f32>,
+    pub(crate) body_inv_mass: Vec<f32>,
     /// inverse inertia about the centre of mass in the body frame [1/(kg m^2)]
-    pub body_inv_inertia: Vec<Mat3>,
+    pub(crate) body_inv_inertia: Vec<Mat3>,
     /// inertia about the centre of mass in the body frame [kg m^2]; zero when not dynamic
-    pub body_inertia: Vec<Mat3>,
+    pub(crate) body_inertia: Vec<Mat3>,
     /// centre of mass in the body (shape) frame [m]
-    pub body_local_com: Vec<Vec3>,
+    pub(crate) body_local_com: Vec<Vec3>,
     /// the pose and velocity each world starts from
-    pub body_initial: Vec<BodyInitial>,
+    pub(crate) body_initial: Vec<BodyInitial>,
     /// indices of the half-space bodies, which the broad phase pairs with everything
-    pub half_spaces: Vec<BodyId>,
-    pub joints: Vec<JointDef>,
-    pub couplings: Vec<CouplingDef>,
+    pub(crate) half_spaces: Vec<BodyId>,
+    pub(crate) joints: Vec<JointDef>,
+    pub(crate) couplings: Vec<CouplingDef>,
     /// body pairs joined by a joint never collide, sorted (a < b)
-    pub jointed_pairs: Vec<(BodyId, BodyId)>,
+    pub(crate) jointed_pairs: Vec<(BodyId, BodyId)>,
 }
 
 /// A body's starting pose (shape frame) and velocity (centre of mass, world frame).
@@ -176,6 +178,62 @@ pub struct BodyInitial {
 }
 
 impl Model {
+    // read-only views of the columns
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+    pub fn materials(&self) -> &[MaterialDef] {
+        &self.materials
+    }
+    pub fn material_pairs(&self) -> &[(MaterialId, MaterialId, PairMaterial)] {
+        &self.material_pairs
+    }
+    pub fn body_name(&self) -> &[String] {
+        &self.body_name
+    }
+    pub fn body_kind(&self) -> &[BodyKind] {
+        &self.body_kind
+    }
+    pub fn body_shape(&self) -> &[Shape] {
+        &self.body_shape
+    }
+    pub fn body_material(&self) -> &[MaterialId] {
+        &self.body_material
+    }
+    pub fn body_group(&self) -> &[u32] {
+        &self.body_group
+    }
+    pub fn body_mass(&self) -> &[f32] {
+        &self.body_mass
+    }
+    pub fn body_inv_mass(&self) -> &[f32] {
+        &self.body_inv_mass
+    }
+    pub fn body_inv_inertia(&self) -> &[Mat3] {
+        &self.body_inv_inertia
+    }
+    pub fn body_inertia(&self) -> &[Mat3] {
+        &self.body_inertia
+    }
+    pub fn body_local_com(&self) -> &[Vec3] {
+        &self.body_local_com
+    }
+    pub fn body_initial(&self) -> &[BodyInitial] {
+        &self.body_initial
+    }
+    pub fn half_spaces(&self) -> &[BodyId] {
+        &self.half_spaces
+    }
+    pub fn joints(&self) -> &[JointDef] {
+        &self.joints
+    }
+    pub fn couplings(&self) -> &[CouplingDef] {
+        &self.couplings
+    }
+    pub fn jointed_pairs(&self) -> &[(BodyId, BodyId)] {
+        &self.jointed_pairs
+    }
+
     pub fn body_count(&self) -> usize {
         self.body_kind.len()
     }

@@ -3,9 +3,12 @@
 //! the next for warm starting. Cheap to clone; the model it belongs to is shared.
 
 mod body_state;
+mod contacts;
 mod status;
+mod transfer;
 
 pub use body_state::BodyState;
+pub use contacts::{PairContact, TOUCHING};
 pub use status::{DivergenceReason, Status};
 
 use glam::{Quat, Vec3};
@@ -42,11 +45,12 @@ pub struct State {
     /// world angular velocity [rad/s], one per body
     pub body_angular_velocity: Vec<Vec3>,
     /// how long the body has been below the sleep speeds [s], one per body
-    pub body_sleep_time: Vec<f32>,
-    /// whether the body is simulated this step; static bodies are never awake
-    pub body_awake: Vec<bool>,
+    pub(crate) body_sleep_time: Vec<f32>,
+    /// whether the body is simulated this step; static bodies are never awake (`is_awake`)
+    pub(crate) body_awake: Vec<bool>,
     /// contact cache: one manifold per touching (or nearly touching) pair, sorted by (a, b)
-    pub manifolds: Vec<Manifold>,
+    /// (`contacts` reads it)
+    pub(crate) manifolds: Vec<Manifold>,
 
     /// what each joint's motor is asked to do; controllers set it between steps
     pub joint_motor: Vec<MotorCommand>,

@@ -60,21 +60,21 @@ impl StageTimes {
 /// written in a step, so its contents never reach results.
 #[derive(Default)]
 pub struct Workspace {
-    pub narrow: NarrowPhase,
-    pub islands: Islands,
-    pub bodies: Vec<BodyState>,
-    pub inv_inertia: Vec<Mat3>,
-    pub contacts: Vec<ContactConstraint>,
+    pub(crate) narrow: NarrowPhase,
+    pub(crate) islands: Islands,
+    pub(crate) bodies: Vec<BodyState>,
+    pub(crate) inv_inertia: Vec<Mat3>,
+    pub(crate) contacts: Vec<ContactConstraint>,
     /// indices of the manifolds solved this step
-    pub active_manifolds: Vec<u32>,
-    pub joints: Vec<JointConstraint>,
-    pub couplings: Vec<CouplingConstraint>,
-    pub colouring: Colouring,
-    pub wide_contacts: Vec<WideContact>,
+    pub(crate) active_manifolds: Vec<u32>,
+    pub(crate) joints: Vec<JointConstraint>,
+    pub(crate) couplings: Vec<CouplingConstraint>,
+    pub(crate) colouring: Colouring,
+    pub(crate) wide_contacts: Vec<WideContact>,
     /// solve with the scalar kernels instead of the four-lane ones; the results are bitwise
     /// the same, this is for checking that they are
     pub force_scalar: bool,
-    pub times: StageTimes,
+    pub(crate) times: StageTimes,
     /// measure stage times (a few clock reads per step)
     pub timing: bool,
 }
@@ -83,6 +83,17 @@ impl Workspace {
     pub fn new() -> Self {
         Self::default()
     }
+
+    /// Where the steps' wall time went, summed since the workspace was made (with `timing`).
+    pub fn times(&self) -> StageTimes {
+        self.times
+    }
+}
+
+/// Brings the contact cache up to date with the bodies' poses without stepping: what a
+/// consumer that placed bodies by hand reads contacts from.
+pub fn update_contacts(model: &Model, state: &mut State, ws: &mut Workspace) {
+    ws.narrow.update(model, state);
 }
 
 /// Advances `state` by `model.settings.dt`. A world that has diverged does not move.

@@ -159,7 +159,7 @@ impl DepthCamera {
             if !include(b) {
                 continue;
             }
-            let shape = &model.body_shape[b as usize];
+            let shape = &model.body_shape()[b as usize];
             let p = state.body_position(model, b);
             if shape.kind == ShapeKind::HalfSpace {
                 order.push((f32::NEG_INFINITY, b, p, p));
@@ -172,7 +172,7 @@ impl DepthCamera {
 
         for &(top, b, lo, hi) in &order {
             let i = b as usize;
-            let shape = &model.body_shape[i];
+            let shape = &model.body_shape()[i];
             let position = state.body_position(model, b);
             let rotation = state.body_rotation[i];
 

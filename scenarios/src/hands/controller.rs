@@ -207,7 +207,7 @@ impl HandController {
             Fingers::Barrett(f, p, l) => f.before_step(p, l, model, state),
             Fingers::SoftHand(f, p, l) => f.before_step(p, l, model, state),
         };
-        let t_next = state.time + model.settings.dt as f64;
+        let t_next = state.time + model.settings().dt as f64;
         drive_palm(model, state, &hand, &self.path, t_next);
         self.status = HandStatus { grip, moving: (t_next as f32) < self.path.end_time() };
         self.status
@@ -223,12 +223,12 @@ fn no_speed(speed: Option<f32>, model: &str) -> Result<(), HandError> {
 
 /// Sets the palm's velocity so that the TCP reaches the path's pose at `t_next`.
 fn drive_palm(model: &Model, state: &mut State, hand: &HandBodies, path: &Path, t_next: f64) {
-    let dt = model.settings.dt;
+    let dt = model.settings().dt;
     let (p, q) = path.pose_at(t_next as f32);
     let (offset, turn) = hand.palm_in_tcp;
     let (palm_p, palm_q) = (p + q * offset, (q * turn).normalize());
     let i = hand.palm as usize;
-    let com_target = palm_p + palm_q * model.body_local_com[i];
+    let com_target = palm_p + palm_q * model.body_local_com()[i];
     // a palm within 0.1 um and 0.1 urad of its target stands still (and may let the hand's
     // links sleep) instead of creeping at rounding-error speeds
     let dp = com_target - state.body_center[i];

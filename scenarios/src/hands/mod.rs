@@ -408,21 +408,21 @@ mod tests {
         // lands on the TCP; eight joints, nine links (three knuckles, finger 3's on a fixed
         // mount that is not a hand joint)
         let (model, hand) = built("barrett_bh8", Vec3::ZERO, Quat::IDENTITY);
-        assert_eq!((hand.joints.len(), hand.links.len(), model.couplings.len()), (8, 9, 1));
+        assert_eq!((hand.joints.len(), hand.links.len(), model.couplings().len()), (8, 9, 1));
         assert!(hand.links.iter().filter(|l| l.fingertip).count() == 3);
     }
 
     #[test]
     fn softhand_has_19_joints_and_a_human_size() {
         let (model, hand) = built("softhand2", Vec3::ZERO, Quat::IDENTITY);
-        assert_eq!((hand.joints.len(), hand.links.len(), model.joints.len()), (19, 19, 19));
+        assert_eq!((hand.joints.len(), hand.links.len(), model.joints().len()), (19, 19, 19));
         assert_eq!(hand.links.iter().filter(|l| l.fingertip).count(), 5);
         // wrist (the palm's proximal edge) to the middle fingertip, open
         let HandParams::SoftHand2(p) = &hand.params else { unreachable!() };
         let middle = &p.finger[1];
         let length = p.palm.half_extents[1] + middle.base[1] + middle.lengths.iter().sum::<f32>();
         assert!((0.18..=0.20).contains(&length), "hand length {length} m");
-        assert!(model.joints.iter().all(|j| j.spring.is_some() && j.motor_max_effort == 0.0), "every joint elastic, none motorised");
+        assert!(model.joints().iter().all(|j| j.spring.is_some() && j.motor_max_effort == 0.0), "every joint elastic, none motorised");
     }
 
     #[test]

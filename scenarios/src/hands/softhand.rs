@@ -429,7 +429,7 @@ impl SoftHandFingers {
         let d = &p.drive;
 
         // the synergies move towards their targets at full stroke per closing time
-        let rate = model.settings.dt / d.closing_time;
+        let rate = model.settings().dt / d.closing_time;
         for k in 0..2 {
             let delta = self.target[k] - self.s[k];
             self.s[k] += delta.clamp(-rate, rate);

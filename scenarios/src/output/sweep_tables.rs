@@ -4,121 +4,123 @@
 //! `DIR/summary.parquet`. The columns mirror `crate::trial::TrialRecord` and `RoundRecord`.
 
 use super::table::table;
+use crate::params::Word;
+use crate::trial::{RoundRecord, TrialRecord};
 
 table! {
     /// One row per trial of a sweep. Times are simulated seconds, summed over the rounds of
     /// multi-round trials (APT, PTA); only `wall_seconds` is not deterministic.
-    pub struct TrialRow in "trials" {
+    pub struct TrialRow in "trials" from (r: &TrialRecord, variant: u32) {
         /// unique in the sweep: cell position in the sorted cell list x 1,000,000 + `trial`
-        trial_id: u64 [""],
+        trial_id: u64 [""] = r.spec.trial_id,
         /// `opo`, `apt` or `pta`
-        protocol: &'static str [""],
+        protocol: &'static str [""] = r.spec.cell.protocol.name(),
         /// hand name (`mog list hands`)
-        hand: String [""],
+        hand: String [""] = r.spec.cell.hand.clone(),
         /// object name (`mog list objects`)
-        object: String [""],
+        object: String [""] = r.spec.cell.object.clone(),
         /// `pile` or `surface`
-        scenario: &'static str [""],
+        scenario: &'static str [""] = r.spec.cell.scenario.name(),
         /// OPO: objects to hold (p); APT: objects to deliver (N_target); PTA: 0 (all)
-        target: u32 [""],
+        target: u32 [""] = r.spec.cell.target,
         /// index of the trial in its cell, from 0
-        trial: u32 [""],
+        trial: u32 [""] = r.spec.trial,
         /// the trial's seed, from the sweep seed and the trial's key (never from run order)
-        seed: u64 [""],
+        seed: u64 [""] = r.spec.seed,
         /// objects in the scene at the start
-        n_objects: u32 [""],
+        n_objects: u32 [""] = r.n_objects,
         /// OPO: objects held after the hold; APT, PTA: objects delivered to the target bin
-        q: u32 [""],
+        q: u32 [""] = r.q,
         /// OPO and APT: q equals the target; PTA: the source bin emptied with nothing lost
-        success: bool [""],
+        success: bool [""] = r.success,
         /// OPO rounds taken (failed and returning rounds included)
-        rounds: u32 [""],
+        rounds: u32 [""] = r.rounds,
         /// approach time t_a = t1 - t0, summed over rounds
-        t_approach: f64 ["s"],
+        t_approach: f64 ["s"] = r.t_approach,
         /// grasp and re-grasp time t_g = t2 - t1, summed over rounds
-        t_grasp: f64 ["s"],
+        t_grasp: f64 ["s"] = r.t_grasp,
         /// lift time t_l = t3 - t2, summed over rounds
-        t_lift: f64 ["s"],
+        t_lift: f64 ["s"] = r.t_lift,
         /// t_OPO = t_a + t_g + t_l, summed over rounds
-        t_opo: f64 ["s"],
+        t_opo: f64 ["s"] = r.t_opo,
         /// move, release and return, summed over rounds; zero for OPO
-        t_transfer: f64 ["s"],
+        t_transfer: f64 ["s"] = r.t_transfer,
         /// t_opo + t_transfer: t_OPO for OPO, t_APT or t_PTA for the others
-        t_total: f64 ["s"],
+        t_total: f64 ["s"] = r.t_total,
         /// objects put back from the target bin into the source bin (APT excess)
-        returned: u32 [""],
+        returned: u32 [""] = r.returned,
         /// objects that fell outside both bins
-        lost: u32 [""],
+        lost: u32 [""] = r.lost,
         /// the strategy's feasibility answer for the first round (AR)
-        feasible: bool [""],
+        feasible: bool [""] = r.feasible,
         /// how the trial ended: `ok`, `round_limit`, `diverged` (the simulation blew up), `objects_lost`, `infeasible`, `skipped`, `hand_error` (the strategy asked the hand for what it cannot do: the robot failing, counted in the metrics), `setup_failed` (the scene or model could not be built)
-        status: &'static str [""],
+        status: &'static str [""] = r.status.name(),
         /// simulation steps taken
-        sim_steps: u64 [""],
+        sim_steps: u64 [""] = r.sim_steps,
         /// wall time of the trial; the only column that differs between identical runs
-        wall_seconds: f64 ["s"],
+        wall_seconds: f64 ["s"] = r.wall_seconds,
         /// the strategy that planned the rounds
-        strategy: String [""],
+        strategy: String [""] = r.strategy.to_string(),
         /// the rule that counted q: `supported` (SPEC) or `height`
-        counting: String [""],
+        counting: String [""] = r.counting.name().to_string(),
         /// what the strategy observed: `depth` or `poses`
-        observation: String [""],
+        observation: String [""] = r.observation.name().to_string(),
         /// index of the `[overrides]` combination, from 0 (0 when the sweep has none)
-        variant: u32 [""],
+        variant: u32 [""] = variant,
         /// the overridden settings of this trial, `name=value` joined by commas (empty when none)
-        settings: String [""],
+        settings: String [""] = r.spec.params.text(),
         /// why the trial ended early (`hand_error`, `setup_failed`, `diverged`): the hand's, the setup's or the engine's message; empty otherwise
-        message: String [""],
+        message: String [""] = r.message.clone(),
     }
 }
 
 table! {
     /// One row per OPO round of every trial, in round order. Join with `trials` on `trial_id`.
-    pub struct RoundRow in "rounds" {
+    pub struct RoundRow in "rounds" from (trial_id: u64, r: &RoundRecord) {
         /// the trial this round belongs to
-        trial_id: u64 [""],
+        trial_id: u64 [""] = trial_id,
         /// index of the round in its trial, from 0
-        round: u32 [""],
+        round: u32 [""] = r.round,
         /// objects the round aimed to hold
-        p: u32 [""],
+        p: u32 [""] = r.p,
         /// objects held after the hold
-        q: u32 [""],
+        q: u32 [""] = r.q,
         /// approach time t_a
-        t_approach: f64 ["s"],
+        t_approach: f64 ["s"] = r.t_approach,
         /// grasp and re-grasp time t_g
-        t_grasp: f64 ["s"],
+        t_grasp: f64 ["s"] = r.t_grasp,
         /// lift time t_l
-        t_lift: f64 ["s"],
+        t_lift: f64 ["s"] = r.t_lift,
         /// t_OPO = t_a + t_g + t_l
-        t_opo: f64 ["s"],
+        t_opo: f64 ["s"] = r.t_opo,
         /// move, release and return; zero for OPO
-        t_transfer: f64 ["s"],
+        t_transfer: f64 ["s"] = r.t_transfer,
         /// grasp pose: tool centre point, world x
-        x: f64 ["m"],
+        x: f64 ["m"] = r.x,
         /// grasp pose: tool centre point, world y
-        y: f64 ["m"],
+        y: f64 ["m"] = r.y,
         /// grasp pose: tool centre point, world z
-        z: f64 ["m"],
+        z: f64 ["m"] = r.z,
         /// grasp pose: yaw about world z
-        yaw: f64 ["rad"],
+        yaw: f64 ["rad"] = r.yaw,
         /// planned aperture [m] (Robotiq, Barrett) or pre-shape synergy [-1..1] (SoftHand-2)
-        aperture: f64 [""],
+        aperture: f64 [""] = r.aperture,
         /// grip force asked of the hand
-        grip_force: f64 ["N"],
+        grip_force: f64 ["N"] = r.grip_force,
         /// the strategy's answer to "is p feasible here?" before acting
-        feasible: bool [""],
+        feasible: bool [""] = r.feasible,
         /// pushes before the grasp (timed in t_approach)
-        pushes: u32 [""],
+        pushes: u32 [""] = r.pushes,
         /// the round returned excess objects from the target bin (APT)
-        returning: bool [""],
+        returning: bool [""] = r.returning,
         /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p held, and the hand came down on objects: a guarded descent stopped on them, or a direct one was pushed back up with more than the arm's `guard_force`), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
-        failure: &'static str [""],
+        failure: &'static str [""] = r.failure.name(),
         /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
-        held: Vec<u32> [""],
+        held: Vec<u32> [""] = r.held.clone(),
         /// the TCP's height when the approach ended (compare the planned `z`)
-        grasp_depth: f64 ["m"],
+        grasp_depth: f64 ["m"] = r.grasp_depth,
         /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach)
-        approach_force: f64 ["N"],
+        approach_force: f64 ["N"] = r.approach_force,
     }
 }
 

@@ -232,7 +232,49 @@ impl ColumnValue for Arc<str> {
 ///     }
 /// }
 /// ```
+///
+/// A table whose rows are made from other values says, column by column, where the value
+/// comes from, and gains `from_source` taking those values: the column list, its docs and
+/// what fills it stay in one place.
+///
+/// ```ignore
+/// table! {
+///     /// One row per trial.
+///     pub struct TrialRow in "trials" from (r: &TrialRecord, variant: u32) {
+///         /// the trial's id
+///         trial_id: u64 [""] = r.spec.trial_id,
+///         /// which override combination
+///         variant: u32 [""] = variant,
+///     }
+/// }
+/// ```
 macro_rules! table {
+    (
+        $(#[doc = $table_doc:literal])*
+        $vis:vis struct $row:ident in $table:literal from ($($arg:ident : $arg_ty:ty),* $(,)?) {
+            $(
+                $(#[doc = $doc:literal])*
+                $field:ident : $ty:ty [$unit:literal] = $value:expr
+            ),* $(,)?
+        }
+    ) => {
+        table! {
+            $(#[doc = $table_doc])*
+            $vis struct $row in $table {
+                $(
+                    $(#[doc = $doc])*
+                    $field : $ty [$unit]
+                ),*
+            }
+        }
+
+        impl $row {
+            /// The row of these values, each column filled as its declaration says.
+            pub fn from_source($($arg: $arg_ty),*) -> $row {
+                $row { $($field: $value),* }
+            }
+        }
+    };
     (
         $(#[doc = $table_doc:literal])*
         $vis:vis struct $row:ident $(<$lt:lifetime>)? in $table:literal {

@@ -31,7 +31,7 @@ impl Word for Counting {
 /// lowest point of a body [m]
 fn bottom(model: &Model, state: &State, b: BodyId) -> f32 {
     let i = b as usize;
-    state.body_position(model, b).z - model.body_shape[i].world_half_extents(state.body_rotation[i]).z
+    state.body_position(model, b).z - model.body_shape()[i].world_half_extents(state.body_rotation[i]).z
 }
 
 /// The objects held, by `rule`, among `objects`, for a hand of `links` over a bin of rim
@@ -54,10 +54,7 @@ pub fn carried(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyI
     let is_link = |b: BodyId| links.contains(&b);
     let mut supported: Vec<BodyId> = Vec::new();
     let mut queue: VecDeque<BodyId> = VecDeque::new();
-    for m in &state.manifolds {
-        if !carries_load(m) {
-            continue;
-        }
+    for m in state.contacts().filter(|c| c.pressing) {
         for (x, y) in [(m.a, m.b), (m.b, m.a)] {
             if is_link(x) && is_object(y) && !supported.contains(&y) {
                 supported.push(y);
@@ -66,11 +63,7 @@ pub fn carried(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyI
         }
     }
     while let Some(o) = queue.pop_front() {
-        for m in state.manifolds.iter().filter(|m| m.a == o || m.b == o) {
-            if !carries_load(m) {
-                continue;
-            }
-            let other = if m.a == o { m.b } else { m.a };
+        for other in state.contacts().filter(|c| c.pressing).filter_map(|c| c.other(o)) {
             if is_object(other) && !supported.contains(&other) {
                 supported.push(other);
                 queue.push_back(other);
@@ -81,18 +74,12 @@ pub fn carried(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyI
     supported
 }
 
-/// A contact that carries load: some normal impulse at a touching point.
-fn carries_load(m: &engine::collide::Manifold) -> bool {
-    m.points().iter().any(|p| p.separation <= 1e-4 && p.normal_impulse > 0.0)
-}
-
 /// The objects (sorted) that one of `links` presses on: the hand's grip, in the bin or out of
 /// it, without what merely rests on the gripped objects. Sorted.
 pub fn touching_hand(state: &State, objects: &[BodyId], links: &[BodyId]) -> Vec<BodyId> {
     let mut out: Vec<BodyId> = state
-        .manifolds
-        .iter()
-        .filter(|m| carries_load(m))
+        .contacts()
+        .filter(|c| c.pressing)
         .filter_map(|m| match (links.contains(&m.a), links.contains(&m.b)) {
             (true, false) => Some(m.b),
             (false, true) => Some(m.a),

@@ -288,7 +288,7 @@ impl TrialContext {
             Ok(status) => status,
             Err(Interrupt::Diverged(why)) => {
                 let body = match world.state.status {
-                    engine::Status::Diverged { body, .. } => world.model().body_name.get(body as usize).map_or("?", |n| n.as_str()),
+                    engine::Status::Diverged { body, .. } => world.model().body_name().get(body as usize).map_or("?", |n| n.as_str()),
                     engine::Status::Running => "-",
                 };
                 record.message = format!("{why} (body {body}) in {} at t = {:.3} s", world.phase.name(), world.time());
@@ -345,7 +345,7 @@ pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettin
             let scene = world.shared.scene.range();
             let image = camera.render_filtered(world.model(), &world.state, |b| scene.contains(&b), &mut Rng::new(rng.next_u64()));
             // the robot knows which object type it picks
-            let hint = ObjectHint::of(&world.model().body_shape[first as usize].def);
+            let hint = ObjectHint::of(&world.model().body_shape()[first as usize].def);
             perceive(&image, &camera, bin, hint)
         }
         _ => observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng),

@@ -168,7 +168,7 @@ impl<'a> TrialWorld<'a> {
 
     /// Steps until simulated time `t` [s].
     pub fn run_until(&mut self, t: f64) -> Result<(), Interrupt> {
-        let half_step = 0.5 * self.model().settings.dt as f64;
+        let half_step = 0.5 * self.model().settings().dt as f64;
         while self.state.time + half_step < t {
             self.step()?;
         }
@@ -211,7 +211,7 @@ impl<'a> TrialWorld<'a> {
     pub fn move_tcp_guarded(&mut self, position: Vec3, yaw: f32, guard: f32) -> Result<f32, Interrupt> {
         let now = self.state.time as f32;
         let (_, end) = self.hand.move_to(position, Some(Quat::from_rotation_z(yaw)), None, now)?;
-        let half_step = 0.5 * self.model().settings.dt as f64;
+        let half_step = 0.5 * self.model().settings().dt as f64;
         let mut most = 0.0f32;
         while self.state.time + half_step < end as f64 {
             self.step()?;
@@ -233,9 +233,9 @@ impl<'a> TrialWorld<'a> {
     pub fn hand_object_force(&self) -> Vec3 {
         let object = |b: &BodyId| self.objects().binary_search(b).is_ok();
         let hand = &self.shared.hand_bodies;
-        let h = self.model().settings.substep_dt();
+        let h = self.model().settings().substep_dt();
         let mut force = Vec3::ZERO;
-        for m in &self.state.manifolds {
+        for m in self.state.contacts() {
             // the manifold's normal points from a to b: b is pushed along it, a against it
             let sign = if hand.contains(&m.b) && object(&m.a) {
                 1.0
@@ -244,8 +244,7 @@ impl<'a> TrialWorld<'a> {
             } else {
                 continue;
             };
-            let impulse: f32 = m.points().iter().map(|p| p.normal_impulse).sum();
-            force += sign * impulse / h * m.normal;
+            force += sign * m.normal_impulse / h * m.normal;
         }
         force
     }

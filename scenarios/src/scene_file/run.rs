@@ -88,7 +88,7 @@ fn planned_steps(model: &Model, options: &RunOptions) -> Result<u64, SceneError>
     if options.every == 0 {
         return Err(SceneError::input("--every: must be at least 1"));
     }
-    let dt = model.settings.dt as f64;
+    let dt = model.settings().dt as f64;
     let steps = (options.seconds / dt).round();
     if steps < 1.0 {
         return Err(SceneError::input(format!("--seconds: {} s is less than one step of {dt} s", options.seconds)));
@@ -118,13 +118,13 @@ pub fn run_scene(scene: &Scene, options: &RunOptions) -> Result<RunSummary, Scen
         ("mogbench.scene.source".to_string(), scene.source.clone()),
         ("mogbench.scene.toml".to_string(), scene.text.clone()),
         ("mogbench.seconds".to_string(), options.seconds.to_string()),
-        ("mogbench.dt".to_string(), model.settings.dt.to_string()),
+        ("mogbench.dt".to_string(), model.settings().dt.to_string()),
         ("mogbench.steps".to_string(), steps.to_string()),
         ("mogbench.every".to_string(), options.every.to_string()),
     ];
     let mut trajectory = TableWriter::<TrajectoryRow>::create(&options.out, &metadata)?;
     let mut frames = TableWriter::<FrameRow>::create(&options.out, &metadata)?;
-    let mut joints = if model.joints.is_empty() { None } else { Some(TableWriter::<JointRow>::create(&options.out, &metadata)?) };
+    let mut joints = if model.joints().is_empty() { None } else { Some(TableWriter::<JointRow>::create(&options.out, &metadata)?) };
 
     // simulate: sample step 0, every `every` steps and the last step
     let mut ws = Workspace::new();
@@ -197,7 +197,7 @@ fn sample<'m>(
     joints: Option<&mut TableWriter<JointRow<'m>>>,
 ) -> Result<(), SceneError> {
     if let Some(joints) = joints {
-        for (i, j) in model.joints.iter().enumerate() {
+        for (i, j) in model.joints().iter().enumerate() {
             joints.push(&JointRow {
                 time: state.time,
                 joint: &j.name,
@@ -214,7 +214,7 @@ fn sample<'m>(
         let w = state.body_angular_velocity[i];
         out.push(&TrajectoryRow {
             time: state.time,
-            body: &model.body_name[i],
+            body: &model.body_name()[i],
             x: p.x,
             y: p.y,
             z: p.z,

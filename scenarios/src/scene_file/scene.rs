@@ -292,7 +292,7 @@ mod tests {
         let s = scene(&format!("[[material]]\nname = \"ice\"\nfriction = 0.05\n{FLOOR}"));
         assert_eq!(s.materials.len(), 2);
         assert_eq!(s.bodies[0].material, 1);
-        assert_eq!(s.build_model().unwrap().materials[1].name, "default");
+        assert_eq!(s.build_model().unwrap().materials()[1].name, "default");
         // the file's own "default" is used as it is
         let s = scene(&format!("[[material]]\nname = \"ice\"\nfriction = 0.05\n[[material]]\nname = \"default\"\nfriction = 0.9\n{FLOOR}"));
         assert_eq!(s.materials.len(), 2);

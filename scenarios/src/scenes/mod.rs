@@ -348,29 +348,7 @@ impl SettledScene {
         let from = self.bodies.range();
         let to = bodies.range();
         assert_eq!(from.len(), to.len(), "restore: the scene bodies do not match (were they added with SettledScene::add_to?)");
-        let shift = |b: BodyId| b - from.start + to.start;
-
-        // body columns
-        for b in from.clone() {
-            let (i, j) = (b as usize, shift(b) as usize);
-            state.body_center[j] = self.state.body_center[i];
-            state.body_rotation[j] = self.state.body_rotation[i];
-            state.body_velocity[j] = self.state.body_velocity[i];
-            state.body_angular_velocity[j] = self.state.body_angular_velocity[i];
-            state.body_sleep_time[j] = self.state.body_sleep_time[i];
-            state.body_awake[j] = self.state.body_awake[i] && model.body_kind[j] != BodyKind::Static;
-        }
-
-        // contact cache: drop the scene's pairs, add the settled ones, keep the list sorted
-        let in_scene = |b: BodyId| to.contains(&b);
-        state.manifolds.retain(|m| !(in_scene(m.a) && in_scene(m.b)));
-        for m in &self.state.manifolds {
-            let mut m = m.clone();
-            m.a = shift(m.a);
-            m.b = shift(m.b);
-            state.manifolds.push(m);
-        }
-        state.manifolds.sort_by_key(|m| m.key());
+        state.copy_bodies_from(model, &self.state, from, to.start);
     }
 
     /// A model of the scene alone, objects at their settled poses, and its restored state:

@@ -28,7 +28,7 @@
 
 use std::time::Instant;
 
-use engine::{BodyKind, Model, State, Workspace};
+use engine::{BodyId, BodyKind, Model, State, Workspace};
 
 /// When settling stops.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -128,15 +128,15 @@ pub struct SettleReport {
 /// and to sleep (unless it diverged).
 pub fn settle(model: &Model, state: &mut State, ws: &mut Workspace, options: &SettleOptions) -> SettleReport {
     let clock = Instant::now();
-    let dt = model.settings.dt as f64;
-    let total_mass: f64 = (0..model.body_count()).filter(|&i| model.body_kind[i] == BodyKind::Dynamic).map(|i| model.body_mass[i] as f64).sum();
+    let dt = model.settings().dt as f64;
+    let total_mass: f64 = (0..model.body_count()).filter(|&i| model.body_kind()[i] == BodyKind::Dynamic).map(|i| model.body_mass()[i] as f64).sum();
     let threshold = 0.5 * total_mass * (options.rest_speed as f64).powi(2);
     let max_steps = (options.max_time / dt).ceil() as u64;
     let start = state.step;
     let mut quiet = 0.0;
     let mut status = SettleStatus::TimeCap;
-    let decay = 1.0 / (1.0 + options.damping * model.settings.dt);
-    let dynamic: Vec<usize> = (0..model.body_count()).filter(|&i| model.body_kind[i] == BodyKind::Dynamic).collect();
+    let decay = 1.0 / (1.0 + options.damping * model.settings().dt);
+    let dynamic: Vec<usize> = (0..model.body_count()).filter(|&i| model.body_kind()[i] == BodyKind::Dynamic).collect();
     let drift_sq = options.rest_drift * options.rest_drift;
     let mut anchor: Vec<engine::Vec3> = dynamic.iter().map(|&i| state.body_center[i]).collect();
     let mut still = 0.0;
@@ -148,7 +148,7 @@ pub fn settle(model: &Model, state: &mut State, ws: &mut Workspace, options: &Se
         }
         // settling damping
         for &i in &dynamic {
-            if state.body_awake[i] {
+            if state.is_awake(i as BodyId) {
                 state.body_velocity[i] *= decay;
                 state.body_angular_velocity[i] *= decay;
             }
@@ -188,10 +188,7 @@ pub fn settle(model: &Model, state: &mut State, ws: &mut Workspace, options: &Se
     // at rest and asleep
     if state.status.is_running() {
         for &i in &dynamic {
-            state.body_velocity[i] = engine::Vec3::ZERO;
-            state.body_angular_velocity[i] = engine::Vec3::ZERO;
-            state.body_awake[i] = false;
-            state.body_sleep_time[i] = state.body_sleep_time[i].max(model.settings.time_to_sleep);
+            state.put_to_sleep(model, i as BodyId);
         }
     }
     SettleReport {

@@ -32,7 +32,7 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
             continue;
         }
         let rotation = state.body_rotation[i];
-        let half = model.body_shape[i].world_half_extents(rotation);
+        let half = model.body_shape()[i].world_half_extents(rotation);
         let jitter = Vec3::new(
             rng.gaussian(0.0, noise.position as f64) as f32,
             rng.gaussian(0.0, noise.position as f64) as f32,
@@ -40,7 +40,7 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
         );
         let error = rng.gaussian(0.0, noise.yaw as f64) as f32;
         let yaw = footprint_yaw(rotation) + error;
-        let footprint = model.body_shape[i].world_half_extents(Quat::from_rotation_z(-yaw) * rotation).truncate();
+        let footprint = model.body_shape()[i].world_half_extents(Quat::from_rotation_z(-yaw) * rotation).truncate();
         seen.push(ObservedObject { position: position + jitter, rotation: Quat::from_rotation_z(error) * rotation, half_extents: half, yaw, footprint });
     }
     Observation { objects: seen, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: super::ObservationKind::Poses, missed: Vec::new() }

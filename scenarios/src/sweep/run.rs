@@ -31,7 +31,6 @@ use super::file::Sweep;
 use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
 use super::SweepError;
-use crate::params::Word;
 use crate::output::{RoundRow, TableWriter, TrialRow};
 use crate::trial::{StatusCounts, TrialRecord, TrialSpec, TrialStatus};
 
@@ -427,65 +426,9 @@ impl Parts {
             self.open = Some((trials, rounds, Instant::now()));
         }
         let (trials, rounds, opened) = self.open.as_mut().expect("opened above");
-        let settings = r.spec.params.text();
-        let key = &r.spec.cell;
-        trials.push(&TrialRow {
-            trial_id: r.spec.trial_id,
-            protocol: key.protocol.name(),
-            hand: key.hand.clone(),
-            object: key.object.clone(),
-            scenario: key.scenario.name(),
-            target: key.target,
-            trial: r.spec.trial,
-            seed: r.spec.seed,
-            n_objects: r.n_objects,
-            q: r.q,
-            success: r.success,
-            rounds: r.rounds,
-            t_approach: r.t_approach,
-            t_grasp: r.t_grasp,
-            t_lift: r.t_lift,
-            t_opo: r.t_opo,
-            t_transfer: r.t_transfer,
-            t_total: r.t_total,
-            returned: r.returned,
-            lost: r.lost,
-            feasible: r.feasible,
-            status: r.status.name(),
-            sim_steps: r.sim_steps,
-            wall_seconds: r.wall_seconds,
-            strategy: r.strategy.to_string(),
-            counting: r.counting.name().to_string(),
-            observation: r.observation.name().to_string(),
-            variant,
-            settings,
-            message: r.message.clone(),
-        })?;
+        trials.push(&TrialRow::from_source(r, variant))?;
         for round in &r.round_records {
-            rounds.push(&RoundRow {
-                trial_id: r.spec.trial_id,
-                round: round.round,
-                p: round.p,
-                q: round.q,
-                t_approach: round.t_approach,
-                t_grasp: round.t_grasp,
-                t_lift: round.t_lift,
-                t_opo: round.t_opo,
-                t_transfer: round.t_transfer,
-                x: round.x,
-                y: round.y,
-                z: round.z,
-                yaw: round.yaw,
-                aperture: round.aperture,
-                grip_force: round.grip_force,
-                feasible: round.feasible,
-                pushes: round.pushes,
-                returning: round.returning,
-                failure: round.failure.name(),
-                held: round.held.clone(),
-                grasp_depth: round.grasp_depth,
-                approach_force: round.approach_force,
-            })?;
+            rounds.push(&RoundRow::from_source(r.spec.trial_id, round))?;
         }
         if trials.rows() >= self.part_trials || opened.elapsed().as_secs_f64() >= self.part_seconds {
             self.close()?;
