@@ -1,2 +1,3 @@
 pub use engine;
+pub use runs;
 pub use scenarios;

@@ -1,0 +1,50 @@
+//! Runs trials and prints their records: `cargo run --release -p runs --example one_trial -- HAND OBJECT SCENARIO PROTOCOL TARGET TRIALS`
+//! Env: `SET="n_objects=6,strategy=barrett_paper"` settings; `SEEDS=test` takes the seeds of
+//! `tests/protocols.rs` (else the probes' seeds), `SEEDS=5000:13` trial seeds from 5000 and
+//! scenes of sweep seed 13.
+mod probe_support;
+
+use scenarios::protocols::TrialContext;
+use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let arg = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
+    let (hand, object, scenario, protocol) = (arg(1, "robotiq_2f85"), arg(2, "cube_m_s"), arg(3, "surface"), arg(4, "opo"));
+    let target: u32 = arg(5, "1").parse().unwrap();
+    let trials: u32 = arg(6, "1").parse().unwrap();
+    let ctx = TrialContext::new();
+    let mut ws = engine::Workspace::new();
+    let scenario = Scenario::from_name(&scenario).unwrap();
+    let params = probe_support::params_from_env();
+    let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
+    // SEEDS=FIRST:SWEEP: trial seeds from FIRST, scenes from sweep seed SWEEP
+    let given = std::env::var("SEEDS").ok().and_then(|s| s.split_once(':').map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap())));
+    let (seed0, sweep_seed) = given.unwrap_or(if test_seeds { (0x5eed, 11) } else { (1000, 7) });
+    let mut ok = 0;
+    for trial in 0..trials {
+        let spec = TrialSpec {
+            trial_id: trial as u64,
+            cell: CellKey { protocol: Protocol::from_name(&protocol).unwrap(), hand: hand.clone(), object: object.clone(), scenario, target },
+            trial,
+            seed: seed0 + trial as u64,
+            scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
+            params: params.clone(),
+        };
+        let r = ctx.run(&spec, &mut ws);
+        if r.success {
+            ok += 1;
+        }
+        println!(
+            "trial {trial}: status {} q {} success {} rounds {} t_opo {:.2} t_total {:.2} feasible {} steps {} wall {:.2}s strategy {}",
+            r.status, r.q, r.success, r.rounds, r.t_opo, r.t_total, r.feasible, r.sim_steps, r.wall_seconds, r.strategy
+        );
+        for rr in &r.round_records {
+            println!(
+                "   round {} p {} q {} ta {:.2} tg {:.2} tl {:.2} tt {:.2} at ({:.3},{:.3},{:.3}) yaw {:.2} open {:.3} feas {}",
+                rr.round, rr.p, rr.q, rr.t_approach, rr.t_grasp, rr.t_lift, rr.t_transfer, rr.x, rr.y, rr.z, rr.yaw, rr.aperture, rr.feasible
+            );
+        }
+    }
+    println!("{ok}/{trials} succeeded");
+}

@@ -1,0 +1,12 @@
+//! Running the benchmark: sweep files read and checked, the sweep runner (threads, shards,
+//! resume), the `trials`, `rounds` and `summary` tables, reports, and scene files. One trial
+//! is the `scenarios` crate's (`scenarios::protocols::TrialContext`).
+
+pub mod error;
+pub mod output;
+mod protocol_runner;
+pub mod report;
+pub mod scene_file;
+pub mod sweep;
+
+pub use protocol_runner::ProtocolRunner;

@@ -1,0 +1,480 @@
+//! Summaries and reports of a results directory: the `summary` table (one row per cell, the
+//! metrics of SPEC section 3 with intervals) and `mog report`'s printed table and `report.md`.
+//!
+//! The summary streams the `trials` dataset (every shard, every part) once, keeping one small
+//! accumulator per cell, so it runs in flat memory for any sweep. The metrics and their
+//! intervals are `scenarios::metrics`'s (its module documentation has the definitions): each cell
+//! feeds a `metrics::CellAccumulator`, whose sums are exact and order-independent, so a sharded
+//! dataset summarises bitwise like the unsharded one. The calibration of a cell
+//! (`metrics::SopCalibration`: t_SOG, t_sopt) comes from its OPO p = 1 and APT 1 siblings (same
+//! hand, object, scenario and override variant), the calibration cells `Sweep::cells` adds.
+//! What this module adds: the mean phase times, the returned and lost counts, the status
+//! counts and the skip reasons.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ProjectionMask;
+
+use scenarios::metrics::{counts_status, CellAccumulator, CellMetrics, Estimate, Moments, SopCalibration, TrialOutcome};
+use crate::output::{SummaryRow, TableWriter};
+use crate::sweep::dataset::{self, Manifest};
+use crate::sweep::{file_metadata, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
+use scenarios::trial::{Protocol, RoundFailure, StatusCounts, TrialStatus};
+
+/// Per-cell accumulator over the trials of the cell.
+#[derive(Clone, Debug, Default)]
+struct CellAcc {
+    n_trials: u32,
+    metrics: CellAccumulator,
+    /// t_approach, t_grasp, t_lift, t_transfer of the trials that count
+    phases: [Moments; 4],
+    returned: u64,
+    lost: u64,
+    statuses: StatusCounts,
+    /// rounds per failure mode, in `RoundFailure::ALL` order
+    failures: [u64; RoundFailure::COUNT],
+}
+
+/// The summary of one cell: its metrics and what the table adds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellSummary {
+    pub cell: Cell,
+    pub skip_reason: String,
+    /// trials in the cell, every status
+    pub n_trials: u32,
+    pub metrics: CellMetrics,
+    /// mean t_approach, t_grasp, t_lift, t_opo, t_transfer, t_total of the trials that count
+    pub times: [f64; 6],
+    pub returned: u64,
+    pub lost: u64,
+    pub statuses: StatusCounts,
+    /// the cell's rounds per failure mode, in `RoundFailure::ALL` order
+    pub failures: [u64; RoundFailure::COUNT],
+}
+
+/// A results directory, summarised.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub sweep: Sweep,
+    pub manifest: Manifest,
+    /// trials found in the dataset
+    pub finished: u64,
+    pub cells: Vec<CellSummary>,
+}
+
+impl Summary {
+    pub fn complete(&self) -> bool {
+        self.finished == self.manifest.trials
+    }
+}
+
+/// Reads `dir` (its sweep, manifest and every trials part of every shard) into a summary.
+pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
+    let manifest = Manifest::read(dir)?.ok_or_else(|| {
+        SweepError::input(format!("'{}' is not a mogbench results directory (no {}); give the --out of a `mog run`", dir.display(), dataset::MANIFEST))
+    })?;
+    let sweep_path = dir.join(dataset::SWEEP_FILE);
+    let text = std::fs::read_to_string(&sweep_path).map_err(|e| SweepError::input(format!("cannot read '{}': {e}", sweep_path.display())))?;
+    let sweep = Sweep::from_toml(&sweep_path.display().to_string(), &text)?;
+    let plan = Plan::new(&sweep, &[]);
+    let mut accs = vec![CellAcc::default(); plan.cells.len()];
+    let mut finished = 0u64;
+    for part in dataset::all_trial_parts(dir)? {
+        finished += accumulate(&part, &plan, &mut accs)?;
+    }
+    for part in dataset::all_parts(dir, "rounds")? {
+        count_failures(&part, &mut accs)?;
+    }
+    let skipped: BTreeMap<&str, &str> = manifest.skipped.iter().map(|s| (s.cell.as_str(), s.reason.as_str())).collect();
+
+    // the calibration cells of a cell: same hand, object, scenario and variant, target 1
+    let sibling = |c: &Cell, protocol: Protocol| -> Option<&CellAccumulator> {
+        plan.cells
+            .iter()
+            .zip(&accs)
+            .find(|(o, _)| {
+                o.key.protocol == protocol
+                    && o.key.target == 1
+                    && o.key.hand == c.key.hand
+                    && o.key.object == c.key.object
+                    && o.key.scenario == c.key.scenario
+                    && o.variant == c.variant
+            })
+            .map(|(_, a)| &a.metrics)
+    };
+    let cells = plan
+        .cells
+        .iter()
+        .zip(&accs)
+        .map(|(cell, a)| {
+            let calibration = SopCalibration::from_cells(sibling(cell, Protocol::Opo), sibling(cell, Protocol::Apt));
+            let metrics = a.metrics.finish(cell.key.clone(), Some(&calibration));
+            let [t_approach, t_grasp, t_lift, t_transfer] = a.phases.map(|m| m.mean());
+            CellSummary {
+                cell: cell.clone(),
+                skip_reason: skipped.get(dataset::skipped_key_text(cell).as_str()).map(|s| s.to_string()).unwrap_or_default(),
+                n_trials: a.n_trials,
+                times: [t_approach, t_grasp, t_lift, metrics.t_opo.value, t_transfer, metrics.t_total.value],
+                metrics,
+                returned: a.returned,
+                lost: a.lost,
+                statuses: a.statuses,
+                failures: a.failures,
+            }
+        })
+        .collect();
+    Ok(Summary { sweep, manifest, finished, cells })
+}
+
+/// Adds one trials part to the accumulators; gives its row count.
+fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, SweepError> {
+    let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
+    let file = File::open(path).map_err(|e| bad(&e))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
+    let columns = [
+        "trial_id",
+        "target",
+        "n_objects",
+        "q",
+        "success",
+        "rounds",
+        "t_approach",
+        "t_grasp",
+        "t_lift",
+        "t_opo",
+        "t_transfer",
+        "t_total",
+        "returned",
+        "lost",
+        "feasible",
+        "status",
+    ];
+    let mask = ProjectionMask::columns(builder.parquet_schema(), columns);
+    let mut rows = 0u64;
+    for batch in builder.with_projection(mask).build().map_err(|e| bad(&e))? {
+        let b = batch.map_err(|e| bad(&e))?;
+        let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
+        let u32s = |name| col::<UInt32Array>(&b, name).map_err(|e| bad(&e));
+        let (target, n_objects, q, rounds, returned, lost) =
+            (u32s("target")?, u32s("n_objects")?, u32s("q")?, u32s("rounds")?, u32s("returned")?, u32s("lost")?);
+        let f64s = |name| col::<Float64Array>(&b, name).map_err(|e| bad(&e));
+        let times = [f64s("t_approach")?, f64s("t_grasp")?, f64s("t_lift")?, f64s("t_opo")?, f64s("t_transfer")?, f64s("t_total")?];
+        let (success, feasible) = (col::<BooleanArray>(&b, "success").map_err(|e| bad(&e))?, col::<BooleanArray>(&b, "feasible").map_err(|e| bad(&e))?);
+        let status = col::<StringArray>(&b, "status").map_err(|e| bad(&e))?;
+        for i in 0..b.num_rows() {
+            let id = ids.value(i);
+            let cell = plan
+                .cell_of(id)
+                .filter(|_| plan.index_of(id).is_some())
+                .ok_or_else(|| bad(&format!("trial {id} is not a trial of the sweep in this directory")))?;
+            let a = &mut accs[(id / TRIAL_ID_STRIDE) as usize];
+            a.n_trials += 1;
+            let s = TrialStatus::from_name(status.value(i)).ok_or_else(|| bad(&format!("unknown status '{}'", status.value(i))))?;
+            a.statuses.add(s);
+            let outcome = TrialOutcome {
+                protocol: cell.key.protocol,
+                target: target.value(i),
+                n_objects: n_objects.value(i),
+                q: q.value(i),
+                success: success.value(i),
+                rounds: rounds.value(i),
+                feasible: feasible.value(i),
+                status: s,
+                t_opo: times[3].value(i),
+                t_total: times[5].value(i),
+            };
+            a.metrics.push(&outcome);
+            if !counts_status(outcome.status) {
+                continue;
+            }
+            for (m, t) in a.phases.iter_mut().zip([&times[0], &times[1], &times[2], &times[4]]) {
+                m.push(t.value(i));
+            }
+            a.returned += returned.value(i) as u64;
+            a.lost += lost.value(i) as u64;
+        }
+        rows += b.num_rows() as u64;
+    }
+    Ok(rows)
+}
+
+/// Adds one rounds part's failure modes to the accumulators.
+fn count_failures(path: &Path, accs: &mut [CellAcc]) -> Result<(), SweepError> {
+    let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
+    let file = File::open(path).map_err(|e| bad(&e))?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
+    let mask = ProjectionMask::columns(builder.parquet_schema(), ["trial_id", "failure"]);
+    for batch in builder.with_projection(mask).build().map_err(|e| bad(&e))? {
+        let b = batch.map_err(|e| bad(&e))?;
+        let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
+        let failure = col::<StringArray>(&b, "failure").map_err(|e| bad(&e))?;
+        for i in 0..b.num_rows() {
+            let f = RoundFailure::from_name(failure.value(i)).ok_or_else(|| bad(&format!("unknown failure '{}'", failure.value(i))))?;
+            let cell = (ids.value(i) / TRIAL_ID_STRIDE) as usize;
+            let a = accs.get_mut(cell).ok_or_else(|| bad(&format!("round of trial {} is not of the sweep in this directory", ids.value(i))))?;
+            a.failures[f as usize] += 1;
+        }
+    }
+    Ok(())
+}
+
+fn col<'b, A: 'static>(batch: &'b RecordBatch, name: &str) -> Result<&'b A, String> {
+    batch.column_by_name(name).and_then(|c| c.as_any().downcast_ref::<A>()).ok_or_else(|| format!("column '{name}' is missing or of the wrong type"))
+}
+
+/// Summarises `dir` and writes `DIR/summary.parquet`; gives its path.
+pub fn write_summary(dir: &Path) -> Result<PathBuf, SweepError> {
+    let summary = summarise(dir)?;
+    write_summary_table(dir, &summary)
+}
+
+/// Writes `DIR/summary.parquet` from a summary.
+pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, SweepError> {
+    let mut metadata = file_metadata(&summary.sweep, Shard::ALL, &summary.manifest.runner);
+    metadata.retain(|(k, _)| k != "mogbench.shard");
+    metadata.push(("mogbench.complete".into(), summary.complete().to_string()));
+    metadata.push(("mogbench.trials_finished".into(), format!("{} of {}", summary.finished, summary.manifest.trials)));
+    let mut w = TableWriter::<SummaryRow>::create_file(&dir.join(dataset::SUMMARY_FILE), &metadata)?;
+    for c in &summary.cells {
+        let settings = c.cell.settings_text();
+        let k = &c.cell.key;
+        let n = |status| c.statuses.get(status) as u32;
+        let f = |failure: RoundFailure| c.failures[failure as usize] as u32;
+        let m = &c.metrics;
+        w.push(&SummaryRow {
+            protocol: k.protocol.name(),
+            hand: k.hand.clone(),
+            object: k.object.clone(),
+            scenario: k.scenario.name(),
+            target: k.target,
+            variant: c.cell.variant,
+            settings,
+            calibration: c.cell.calibration,
+            n_trials: c.n_trials,
+            n_used: m.n_total as u32,
+            osr: m.osr.value,
+            osr_lo: m.osr.lo,
+            osr_hi: m.osr.hi,
+            pa: m.pa.value,
+            pa_lo: m.pa.lo,
+            pa_hi: m.pa.hi,
+            ar: m.ar.value,
+            ar_lo: m.ar.lo,
+            ar_hi: m.ar.hi,
+            cgpu_s: m.cgpu_s.value,
+            cgpu_s_lo: m.cgpu_s.lo,
+            cgpu_s_hi: m.cgpu_s.hi,
+            cgpu: m.cgpu.value,
+            cgpu_lo: m.cgpu.lo,
+            cgpu_hi: m.cgpu.hi,
+            cgpu_a: m.cgpu_a.value,
+            cgpu_a_lo: m.cgpu_a.lo,
+            cgpu_a_hi: m.cgpu_a.hi,
+            t_sog: m.t_sog,
+            t_sopt: m.t_sopt,
+            q_mean: m.q.value,
+            rounds_mean: m.rounds.value,
+            t_approach: c.times[0],
+            t_grasp: c.times[1],
+            t_lift: c.times[2],
+            t_opo: c.times[3],
+            t_transfer: c.times[4],
+            t_total: c.times[5],
+            returned: c.returned,
+            lost: c.lost,
+            n_ok: n(TrialStatus::Ok),
+            n_round_limit: n(TrialStatus::RoundLimit),
+            n_diverged: n(TrialStatus::Diverged),
+            n_objects_lost: n(TrialStatus::ObjectsLost),
+            n_infeasible: n(TrialStatus::Infeasible),
+            n_skipped: n(TrialStatus::Skipped),
+            n_hand_error: n(TrialStatus::HandError),
+            n_setup_failed: n(TrialStatus::SetupFailed),
+            failure_none: f(RoundFailure::None),
+            failure_approach_blocked: f(RoundFailure::ApproachBlocked),
+            failure_closed_on_nothing: f(RoundFailure::ClosedOnNothing),
+            failure_squeezed_out: f(RoundFailure::SqueezedOut),
+            failure_too_few: f(RoundFailure::TooFew),
+            failure_dropped_in_lift: f(RoundFailure::DroppedInLift),
+            failure_dropped_in_hold: f(RoundFailure::DroppedInHold),
+            failure_extra_objects: f(RoundFailure::ExtraObjects),
+            skip_reason: c.skip_reason.clone(),
+        })?;
+    }
+    Ok(w.finish()?)
+}
+
+/// `0.85 [0.64, 0.95]`, `-` for NaN
+fn interval(e: Estimate) -> String {
+    if e.value.is_nan() {
+        return "-".into();
+    }
+    if e.lo.is_nan() {
+        return format!("{:.2}", e.value);
+    }
+    format!("{:.2} [{:.2}, {:.2}]", e.value, e.lo, e.hi)
+}
+
+/// The summary as text tables, one per protocol, a row per cell (Markdown pipe tables, which
+/// also read well in a terminal).
+pub fn tables(summary: &Summary) -> String {
+    let mut s = String::new();
+    let with_settings = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    for protocol in Protocol::ALL {
+        let cells: Vec<&CellSummary> = summary.cells.iter().filter(|c| c.cell.key.protocol == protocol).collect();
+        if cells.is_empty() {
+            continue;
+        }
+        let target = match protocol {
+            Protocol::Opo => "p",
+            Protocol::Apt => "N",
+            Protocol::Pta => "-",
+        };
+        let _ = writeln!(s, "### {}\n", protocol.name().to_uppercase());
+        let settings_head = if with_settings { " settings |" } else { "" };
+        let _ = writeln!(s, "| hand | object | scenario | {target} |{settings_head} n | OSR | PA | AR | CGPU_s | CGPU_a | status |");
+        let _ = writeln!(s, "|---|---|---|---|{}---|---|---|---|---|---|---|", if with_settings { "---|" } else { "" });
+        for c in cells {
+            let k = &c.cell.key;
+            let settings = if with_settings { format!(" {} |", c.cell.settings_text()) } else { String::new() };
+            let status = if !c.skip_reason.is_empty() {
+                format!("skipped: {}", c.skip_reason)
+            } else {
+                let counts: Vec<String> = c.statuses.nonzero().filter(|(st, _)| *st != TrialStatus::Ok).map(|(st, n)| format!("{n} {st}")).collect();
+                let mut status = if counts.is_empty() { "ok".to_string() } else { counts.join(", ") };
+                if c.cell.calibration {
+                    status.push_str(" (calibration)");
+                }
+                status
+            };
+            let target = if protocol == Protocol::Pta { "-".to_string() } else { k.target.to_string() };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {target} |{settings} {} | {} | {} | {} | {} | {} | {status} |",
+                k.hand,
+                k.object,
+                k.scenario.name(),
+                c.metrics.n_total,
+                interval(c.metrics.osr),
+                interval(c.metrics.pa),
+                interval(c.metrics.ar),
+                interval(c.metrics.cgpu_s),
+                interval(c.metrics.cgpu_a),
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// share of a cell's trials that may be left out of its metrics before the report warns
+pub const EXCLUDED_WARN_SHARE: f64 = 0.01;
+
+/// One line per cell that ran but left more than `EXCLUDED_WARN_SHARE` of its trials out of
+/// the metrics (diverged or setup_failed; a skipped cell is reported as skipped instead).
+pub fn warnings(summary: &Summary) -> Vec<String> {
+    let mut out = Vec::new();
+    for c in &summary.cells {
+        let left_out = c.statuses.get(TrialStatus::Diverged) + c.statuses.get(TrialStatus::SetupFailed);
+        if c.n_trials == 0 || left_out as f64 <= EXCLUDED_WARN_SHARE * c.n_trials as f64 {
+            continue;
+        }
+        let what: Vec<String> = [TrialStatus::Diverged, TrialStatus::SetupFailed]
+            .into_iter()
+            .filter(|st| c.statuses.get(*st) > 0)
+            .map(|st| format!("{} {st}", c.statuses.get(st)))
+            .collect();
+        let mut cell = c.cell.key_text();
+        if !c.cell.params.values().is_empty() {
+            cell = format!("{cell} ({})", c.cell.settings_text());
+        }
+        out.push(format!(
+            "{cell}: {} of {} trials left out of the metrics ({:.1} %: {}); the trials table's `message` column says why",
+            left_out,
+            c.n_trials,
+            100.0 * left_out as f64 / c.n_trials as f64,
+            what.join(", ")
+        ));
+    }
+    out
+}
+
+/// `DIR/report.md`: what was run and the tables.
+pub fn markdown(summary: &Summary, dir: &Path) -> String {
+    let m = &summary.manifest;
+    let mut s = format!("# Sweep '{}'\n\n", summary.sweep.name);
+    let _ = writeln!(s, "- results: `{}`", dir.display());
+    let _ = writeln!(s, "- sweep hash `{}`, seed {}, {} trials per cell, {} shard(s)", m.sweep_hash, summary.sweep.seed, summary.sweep.trials, m.shards);
+    let _ = writeln!(
+        s,
+        "- trials finished: {} of {}{}",
+        summary.finished,
+        m.trials,
+        if summary.complete() { "" } else { " (incomplete: the metrics cover the finished trials only)" }
+    );
+    let _ = writeln!(s, "- runner `{}`, mogbench {} (git {})", m.runner, m.mogbench_version, crate::sweep::git_revision());
+    if m.runner == "placeholder" || m.runner == "fake" {
+        let _ = writeln!(s, "- **the records are synthetic** (runner `{}`): the numbers below mean nothing about grasping", m.runner);
+    }
+    let warnings = warnings(summary);
+    if !warnings.is_empty() {
+        let _ = writeln!(s, "\n**Warnings**: trials left out of the metrics shrink N and can bias them:\n");
+        for w in &warnings {
+            let _ = writeln!(s, "- {w}");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nValues are `estimate [95% interval]`: Wilson for OSR and AR, Student-t for the others (PA: of the mean squared error). n counts the trials used (not diverged, skipped or setup_failed; a `hand_error` is the robot failing and counts). k is the objects to move (p, N_target; PTA: the objects in the scene): CGPU_s = mean rounds / k, CGPU_a = mean t_opo / (k t_SOG) with t_SOG the mean t_opo of the OPO p = 1 calibration cell; `-` where it is missing.\n"
+    );
+    s.push_str(&tables(summary));
+    s.push_str(&failure_table(summary));
+    s
+}
+
+/// Why rounds missed, per cell that ran rounds: the count of each failure mode.
+pub fn failure_table(summary: &Summary) -> String {
+    let cells: Vec<&CellSummary> = summary.cells.iter().filter(|c| c.failures.iter().sum::<u64>() > 0).collect();
+    if cells.is_empty() {
+        return String::new();
+    }
+    let with_settings = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    let mut s = String::from(
+        "### Why rounds missed\n\nRounds of each cell by how they ended (the `failure` column of `rounds`; every round, returning ones included).\n\n",
+    );
+    let names: Vec<&str> = RoundFailure::ALL.iter().map(|f| f.name()).collect();
+    let _ = writeln!(s, "| protocol | hand | object | scenario | target |{} rounds | {} |", if with_settings { " settings |" } else { "" }, names.join(" | "));
+    let _ = writeln!(s, "|---|---|---|---|---|{}---|{}", if with_settings { "---|" } else { "" }, "---|".repeat(names.len()));
+    for c in cells {
+        let k = &c.cell.key;
+        let settings = if with_settings { format!(" {} |", c.cell.settings_text()) } else { String::new() };
+        let counts: Vec<String> = c.failures.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |{settings} {} | {} |",
+            k.protocol.name(),
+            k.hand,
+            k.object,
+            k.scenario.name(),
+            k.target,
+            c.failures.iter().sum::<u64>(),
+            counts.join(" | ")
+        );
+    }
+    s.push('\n');
+    s
+}
+
+/// `mog report DIR`: summarise, write `summary.parquet` and `report.md`, give the report text.
+pub fn report(dir: &Path) -> Result<String, SweepError> {
+    let summary = summarise(dir)?;
+    write_summary_table(dir, &summary)?;
+    let text = markdown(&summary, dir);
+    dataset::write_atomic(&dir.join(dataset::REPORT_FILE), text.as_bytes())?;
+    Ok(text)
+}
