@@ -175,6 +175,12 @@ pub(super) struct Candidate {
 /// (along the closing axis, across it) [m].
 /// Also gives the set's span along the closing axis [m].
 fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> (Candidate, f32) {
+    grasp_of_at(obs, hand, set, p, yaw, shift, clearance, 0.0)
+}
+
+/// `grasp_of` with the TCP `rise` above `grasp_height` [m].
+#[allow(clippy::too_many_arguments)]
+fn grasp_of_at(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32, rise: f32) -> (Candidate, f32) {
     let centre2 = centroid(set);
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let (lo, hi) = extent(set, centre2, axis);
@@ -192,7 +198,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     centre2 -= axis * (off_axis - off_axis.clamp(-slack, slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
-    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand));
+    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand) + rise);
     let predicted = swept(obs, hand, position, yaw, opening);
     let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
     let landing = landing_depth(obs, hand, position, yaw, opening);
@@ -224,8 +230,13 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
 struct Rank(bool, bool, bool, bool, f32);
 
+/// landing depths a multi-object grasp tells apart [m]: within one step the cheaper plan
+/// (the wider clearance, the line itself) wins
+const LANDING_STEP: f32 = 0.005;
+
 fn rank(obs: &Observation, c: &Candidate, p: u32) -> Rank {
-    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, p == 1 || c.plan.predicted == p, -c.landing)
+    let landing = if p == 1 { c.landing } else { (c.landing / LANDING_STEP).ceil() };
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, p == 1 || c.plan.predicted == p, -landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
@@ -270,8 +281,31 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         }
         return out;
     }
-    both_ways(hand, &[0.0]).into_iter().map(|turn| grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::ZERO, CLEARANCE)).collect()
+    let mut out = Vec::new();
+    for turn in both_ways(hand, &MULTI_TURNS) {
+        for clearance in MULTI_CLEARANCES {
+            for across in MULTI_SHIFTS_ACROSS {
+                for rise in MULTI_RISES {
+                    let (c, span) = grasp_of_at(obs, hand, set, p, base + turn.to_radians(), Vec2::new(0.0, across), clearance, rise);
+                    let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
+                    out.push((c, span + across.abs() + (CLEARANCE - clearance) + rise + 0.0002 * turned));
+                }
+            }
+        }
+    }
+    out
 }
+
+
+/// turns of a multi-object grasp's closing axis off the set's line [deg]: a few degrees keep
+/// the row between the pads and may take a finger off a neighbour's corner
+const MULTI_TURNS: [f32; 7] = [0.0, -8.0, 8.0, -16.0, 16.0, -24.0, 24.0];
+/// clearances each side of the row [m], as for single picks
+const MULTI_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
+/// how much higher than `grasp_height` a multi-object grasp may hold its row [m]
+const MULTI_RISES: [f32; 1] = [0.0];
+/// shifts of the grasp centre across the closing axis [m]
+const MULTI_SHIFTS_ACROSS: [f32; 3] = [0.0, -0.006, 0.006];
 
 /// The candidate grasps of a set of objects to be taken together, each with its cost among
 /// equally ranked plans.
@@ -285,6 +319,27 @@ fn both_ways(hand: &HandEnvelope, turns: &[f32]) -> Vec<f32> {
         all.extend(turns.iter().map(|t| t + 180.0));
     }
     all
+}
+
+/// neighbours of a seed among which a multi-object grasp chooses its other objects
+const NEIGHBOURS: usize = 4;
+
+/// The ways to choose `k` of `n` items, by index, in lexicographic order (nearest first).
+fn choices(n: usize, k: usize) -> Vec<Vec<usize>> {
+    let mut out = Vec::new();
+    let mut pick: Vec<usize> = (0..k).collect();
+    if k > n {
+        return out;
+    }
+    loop {
+        out.push(pick.clone());
+        // the rightmost index that can still move right
+        let Some(i) = (0..k).rev().find(|&i| pick[i] < n - k + i) else { return out };
+        pick[i] += 1;
+        for j in i + 1..k {
+            pick[j] = pick[j - 1] + 1;
+        }
+    }
 }
 
 /// The best plan of the top-down grasp.
@@ -309,11 +364,16 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
         if others.len() + 1 < p as usize {
             continue;
         }
-        let set: Vec<&ObservedObject> = std::iter::once(seed).chain(others.into_iter().take(p as usize - 1)).map(|i| &obs.objects[i]).collect();
-        for (c, cost) in candidates_of(obs, hand, &set, p) {
-            let mine = rank(obs, &c, p);
-            if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
-                best = Some((mine, c.plan, cost));
+        // the seed with p - 1 of its nearest neighbours: every choice among the nearest few,
+        // the nearest first (a set wider than the hand or sweeping in others ranks low)
+        others.truncate(NEIGHBOURS.max(p as usize - 1));
+        for chosen in choices(others.len(), p as usize - 1) {
+            let set: Vec<&ObservedObject> = std::iter::once(seed).chain(chosen.iter().map(|&k| others[k])).map(|i| &obs.objects[i]).collect();
+            for (c, cost) in candidates_of(obs, hand, &set, p) {
+                let mine = rank(obs, &c, p);
+                if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
+                    best = Some((mine, c.plan, cost));
+                }
             }
         }
     }
