@@ -4,7 +4,7 @@ use mogbench::engine::{BodyDef, BodyKind, MassDef, MaterialDef, ModelBuilder, Qu
 
 fn build_one(def: BodyDef) -> String {
     let mut b = ModelBuilder::new(Settings::default());
-    b.add_material(MaterialDef { name: "m".into(), friction: 0.5, restitution: 0.0 });
+    b.add_material(MaterialDef { name: "m".into(), friction: 0.5, restitution: 0.0, rolling: 0.0 });
     b.add_body(def);
     match b.build() {
         Ok(_) => String::new(),
@@ -36,4 +36,12 @@ fn settings_errors_name_the_field() {
     let b = ModelBuilder::new(Settings { substeps: 0, ..Settings::default() });
     let e = b.build().err().unwrap().to_string();
     assert!(e.contains("substeps"), "{e}");
+}
+
+#[test]
+fn material_errors_name_the_material_the_field_and_the_value() {
+    let mut b = ModelBuilder::new(Settings::default());
+    b.add_material(MaterialDef { name: "pad".into(), friction: 1.0, restitution: 0.0, rolling: -0.001 });
+    let e = b.build().err().unwrap().to_string();
+    assert_eq!(e, "material 'pad': rolling must be zero or positive [m], got -0.001");
 }

@@ -41,6 +41,10 @@ pub struct Manifold {
     pub friction: f32,
     /// combined restitution of the pair
     pub restitution: f32,
+    /// combined rolling resistance of the pair [m]
+    pub rolling: f32,
+    /// accumulated rolling-resistance angular impulse of the last step, world frame [N m s]
+    pub rolling_impulse: Vec3,
     pub point_count: u8,
     pub point: [ContactPoint; MAX_MANIFOLD_POINTS],
     /// the normal in a's shape frame
@@ -81,6 +85,7 @@ impl Manifold {
                 p.tangent_impulse = q.tangent_impulse;
             }
         }
+        self.rolling_impulse = old.rolling_impulse;
     }
 }
 

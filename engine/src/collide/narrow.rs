@@ -101,6 +101,8 @@ impl NarrowPhase {
             normal: self.raw.normal,
             friction: material.friction,
             restitution: material.restitution,
+            rolling: material.rolling,
+            rolling_impulse: Vec3::ZERO,
             point_count: chosen.len() as u8,
             point: [ContactPoint::default(); MAX_MANIFOLD_POINTS],
             local_normal: inv_rot_a * self.raw.normal,

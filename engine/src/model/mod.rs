@@ -54,6 +54,10 @@ pub struct MaterialDef {
     pub friction: f32,
     /// coefficient of restitution in [0, 1]
     pub restitution: f32,
+    /// rolling resistance [m]: the lever arm of the torque, up to `rolling` times the normal
+    /// force, by which the contact patch resists the pair rolling on each other (zero: point
+    /// contacts that roll freely); see `solver::rolling`
+    pub rolling: f32,
 }
 
 pub type MaterialId = u32;
@@ -132,6 +136,8 @@ impl std::error::Error for ModelError {}
 pub struct PairMaterial {
     pub friction: f32,
     pub restitution: f32,
+    /// rolling resistance [m]
+    pub rolling: f32,
 }
 
 /// A built world description, shared read-only by every state of it: its fields are the
@@ -248,14 +254,14 @@ impl Model {
 
     /// Friction is the geometric mean of the two (a slippery surface stays slippery against
     /// anything, as in Box2D); restitution the larger of the two (a bouncy ball bounces on
-    /// clay). An explicit pair from `ModelBuilder::set_material_pair` wins over both.
+    /// clay); rolling resistance the larger of the two (the softer surface sets the patch). An explicit pair from `ModelBuilder::set_material_pair` wins over both.
     pub fn combine_materials(&self, a: MaterialId, b: MaterialId) -> PairMaterial {
         let key = (a.min(b), a.max(b));
         if let Ok(i) = self.material_pairs.binary_search_by(|p| (p.0, p.1).cmp(&key)) {
             return self.material_pairs[i].2;
         }
         let (ma, mb) = (&self.materials[a as usize], &self.materials[b as usize]);
-        PairMaterial { friction: (ma.friction * mb.friction).sqrt(), restitution: ma.restitution.max(mb.restitution) }
+        PairMaterial { friction: (ma.friction * mb.friction).sqrt(), restitution: ma.restitution.max(mb.restitution), rolling: ma.rolling.max(mb.rolling) }
     }
 }
 
@@ -319,7 +325,7 @@ impl ModelBuilder {
     pub fn build(mut self) -> Result<Model, ModelError> {
         self.settings.validate().map_err(|e| ModelError(format!("world: {e}")))?;
         if self.materials.is_empty() {
-            self.materials.push(MaterialDef { name: "default".into(), friction: 0.5, restitution: 0.0 });
+            self.materials.push(MaterialDef { name: "default".into(), friction: 0.5, restitution: 0.0, rolling: 0.0 });
         }
         for m in &self.materials {
             if !(m.friction.is_finite() && m.friction >= 0.0) {
@@ -327,6 +333,9 @@ impl ModelBuilder {
             }
             if !(0.0..=1.0).contains(&m.restitution) {
                 return Err(ModelError(format!("material '{}': restitution must be in [0, 1], got {}", m.name, m.restitution)));
+            }
+            if !(m.rolling.is_finite() && m.rolling >= 0.0) {
+                return Err(ModelError(format!("material '{}': rolling must be zero or positive [m], got {}", m.name, m.rolling)));
             }
         }
         for &(a, b, pair) in &self.material_pairs {
@@ -339,6 +348,9 @@ impl ModelBuilder {
                     "material pair '{na}'/'{nb}': friction must be zero or positive and restitution in [0, 1], got {} and {}",
                     pair.friction, pair.restitution
                 )));
+            }
+            if !(pair.rolling.is_finite() && pair.rolling >= 0.0) {
+                return Err(ModelError(format!("material pair '{na}'/'{nb}': rolling must be zero or positive [m], got {}", pair.rolling)));
             }
         }
         self.material_pairs.sort_by_key(|p| (p.0, p.1));

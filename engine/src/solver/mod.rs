@@ -6,6 +6,7 @@ pub mod contact;
 pub mod contact_wide;
 pub mod joint;
 pub mod lanes;
+pub mod rolling;
 mod softness;
 
 pub use colour::{Colouring, MAX_COLOURS};

@@ -3,7 +3,8 @@
 //! 1. collide: broad phase, narrow phase, contact cache (`collide`)
 //! 2. wake islands that something moving touches (`sleep`)
 //! 3. prepare: hot body records (angular velocities through the implicit gyroscopic step,
-//!    `integrate::gyroscopic`) and contact constraints
+//!    `integrate::gyroscopic`), contact constraints and rolling resistance
+//!    (`solver::rolling`)
 //! 4. per sub-step: integrate velocities, warm start, solve with bias, integrate positions,
 //!    relax without bias
 //! 5. restitution, store impulses, write poses back
@@ -30,6 +31,7 @@ use crate::collide::NarrowPhase;
 use crate::model::{BodyKind, Model};
 use crate::solver::contact::{self, ContactConstraint, ContactStep};
 use crate::solver::joint::{self, CouplingConstraint, JointConstraint};
+use crate::solver::rolling::{self, RollingConstraint};
 use crate::solver::{contact_wide, Colouring, Softness, WideContact, MAX_COLOURS};
 use crate::state::{BodyState, State};
 
@@ -71,6 +73,7 @@ pub struct Workspace {
     pub(crate) couplings: Vec<CouplingConstraint>,
     pub(crate) colouring: Colouring,
     pub(crate) wide_contacts: Vec<WideContact>,
+    pub(crate) rolling: Vec<RollingConstraint>,
     /// solve with the scalar kernels instead of the four-lane ones; the results are bitwise
     /// the same, this is for checking that they are
     pub force_scalar: bool,
@@ -157,6 +160,13 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     for &k in &ws.colouring.order[scalar_from..] {
         ws.contacts.push(contact::prepare(&contact_step, &manifolds[k as usize], k, &ws.bodies, &ws.inv_inertia));
     }
+    // rolling resistance, for the pairs that have it, in the same order
+    ws.rolling.clear();
+    for &k in &ws.colouring.order {
+        if manifolds[k as usize].rolling > 0.0 {
+            ws.rolling.extend(rolling::prepare(&manifolds[k as usize], k, &ws.inv_inertia));
+        }
+    }
     let h = contact_step.h;
     let joint_soft = Softness::new(settings.joint_hertz.min(0.25 / h), settings.joint_damping_ratio, h);
     prepare_joints(model, state, ws, joint_soft, h);
@@ -169,6 +179,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
         joint::warm_start_couplings(&ws.couplings, &ws.joints, &mut ws.bodies);
         contact_wide::warm_start(&ws.wide_contacts, &mut ws.bodies);
         contact::warm_start(&ws.contacts, &mut ws.bodies);
+        rolling::warm_start(&ws.rolling, &mut ws.bodies);
         solve_all::<true>(ws, &contact_step, joint_soft);
         integrate_positions(&mut ws.bodies, h, integrate::MAX_ROTATION_PER_STEP / settings.substeps as f32);
         solve_all::<false>(ws, &contact_step, joint_soft);
@@ -180,6 +191,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     // finish
     contact_wide::store_impulses(&ws.wide_contacts, &mut state.manifolds);
     contact::store_impulses(&ws.contacts, &mut state.manifolds);
+    rolling::store_impulses(&ws.rolling, &mut state.manifolds);
     finalize_bodies(&ws.bodies, state);
     store_joints(model, state, ws, h);
     if settings.sleeping {
@@ -208,6 +220,7 @@ fn solve_all<const USE_BIAS: bool>(ws: &mut Workspace, contact_step: &ContactSte
     joint::solve_couplings::<USE_BIAS>(&mut ws.couplings, &ws.joints, &mut ws.bodies, joint_soft, h);
     contact_wide::solve::<USE_BIAS>(contact_step, &mut ws.wide_contacts, &mut ws.bodies);
     contact::solve::<USE_BIAS>(contact_step, &mut ws.contacts, &mut ws.bodies);
+    rolling::solve(&mut ws.rolling, &mut ws.bodies);
 }
 
 /// Joint and coupling constraints from the state at the start of the step.

@@ -82,12 +82,15 @@ impl BaselineParams {
 pub struct HandMaterialParams {
     /// Coulomb friction of the pads or finger links
     pub pad_friction: f32,
+    /// rolling resistance of the pads or finger links [m] (`engine::MaterialDef::rolling`):
+    /// a rubber pad's contact patch keeps a held ball from rolling out
+    pub pad_rolling: f32,
     pub palm_friction: f32,
 }
 
 impl HandMaterialParams {
     pub(super) fn validate(&self) -> Result<(), String> {
-        for (name, v) in [("material.pad_friction", self.pad_friction), ("material.palm_friction", self.palm_friction)] {
+        for (name, v) in [("material.pad_friction", self.pad_friction), ("material.pad_rolling", self.pad_rolling), ("material.palm_friction", self.palm_friction)] {
             non_negative(name, v)?;
         }
         Ok(())

@@ -343,8 +343,8 @@ pub(super) struct SoftHandLayout {
 
 pub(super) fn build(p: &SoftHandParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let skeleton = p.skeleton();
-    let link_material = builder.add_material(MaterialDef { name: format!("{name}/softhand2/finger"), friction: p.material.pad_friction, restitution: 0.0 });
-    let palm_material = builder.add_material(MaterialDef { name: format!("{name}/softhand2/palm"), friction: p.material.palm_friction, restitution: 0.0 });
+    let link_material = builder.add_material(MaterialDef { name: format!("{name}/softhand2/finger"), friction: p.material.pad_friction, restitution: 0.0, rolling: p.material.pad_rolling });
+    let palm_material = builder.add_material(MaterialDef { name: format!("{name}/softhand2/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
 
     // palm frame -> TCP frame
     let shift = -p.tcp_in_palm();

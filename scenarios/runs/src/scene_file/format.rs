@@ -82,6 +82,8 @@ pub(super) struct MaterialToml {
     pub friction: f32,
     #[serde(default)]
     pub restitution: f32,
+    #[serde(default)]
+    pub rolling: f32,
 }
 
 /// `[[material_pair]]`: friction and restitution for one pair, replacing the combining rule.
@@ -93,6 +95,8 @@ pub(super) struct MaterialPairToml {
     pub friction: f32,
     #[serde(default)]
     pub restitution: f32,
+    #[serde(default)]
+    pub rolling: f32,
 }
 
 /// `[[body]]`
