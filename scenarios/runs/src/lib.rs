@@ -7,6 +7,7 @@ pub mod output;
 mod protocol_runner;
 pub mod report;
 pub mod scene_file;
+pub mod summary;
 pub mod sweep;
 
 pub use protocol_runner::ProtocolRunner;

@@ -326,7 +326,7 @@ targets = [1, 2]
     let quiet = per_cell.values().filter(|&&n| n == 0).count();
     assert!(flagged > 0 && quiet > 0, "the fake's divergences give both kinds of cell: {per_cell:?}");
 
-    let summary = runs::report::summarise(&out).unwrap();
+    let summary = runs::summary::summarise(&out).unwrap();
     let warnings = runs::report::warnings(&summary);
     assert_eq!(warnings.len(), flagged, "{warnings:#?}");
     for w in &warnings {

@@ -62,6 +62,9 @@ pub struct Manifest {
     pub trials: u64,
     /// the trial runner that ran the sweep
     pub runner: String,
+    /// its records are made up, not simulated (a test double's)
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub synthetic: bool,
     #[serde(default)]
     pub skipped: Vec<SkippedEntry>,
 }

@@ -71,6 +71,10 @@ impl TrialRunner for FakeRunner {
             .collect())
     }
 
+    fn synthetic(&self) -> bool {
+        true
+    }
+
     fn name(&self) -> &str {
         self.label
     }

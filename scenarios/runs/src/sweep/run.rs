@@ -200,6 +200,7 @@ pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions
         shards: options.shard.n,
         trials: plan.total(),
         runner: runner.name().into(),
+        synthetic: runner.synthetic(),
         skipped: dataset::skipped_entries(&plan),
     };
     dataset::create_dataset(&options.out, &manifest, &sweep.text, options.shard)?;
@@ -219,7 +220,7 @@ pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions
 
     // the summary, once every shard is in
     let complete = stopped.is_none() && dataset::finished_trials(&options.out)? == plan.total();
-    let summary = if complete { Some(crate::report::write_summary(&options.out)?) } else { None };
+    let summary = if complete { Some(crate::summary::write_summary(&options.out)?) } else { None };
     Ok(RunReport {
         sweep_trials: plan.total(),
         shard_trials,

@@ -35,6 +35,12 @@ pub trait TrialRunner: Sync {
 
     /// a short name recorded in the files' metadata (`mogbench.runner`)
     fn name(&self) -> &str;
+
+    /// whether its records are made up rather than simulated (a test double): the report
+    /// says so above its numbers
+    fn synthetic(&self) -> bool {
+        false
+    }
 }
 
 /// A cell a runner cannot do, for every override variant of it.
