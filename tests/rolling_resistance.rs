@@ -43,3 +43,35 @@ fn a_ball_rests_on_a_slope_below_the_rolling_angle_and_rolls_above_it() {
     let g_free = 5.0 / 7.0 * G * (0.5 * critical).sin();
     assert!((free - 0.5 * g_free * 4.0).abs() < 0.25 * 0.5 * g_free * 4.0, "a free ball rolled {free} m");
 }
+
+/// A ball spun about the vertical on a floor with rolling resistance b slows at the rate the
+/// patch's torque b m g gives against its inertia (2/5) m r^2, and stops; without it, it
+/// spins on.
+#[test]
+fn a_spinning_ball_slows_at_b_g_over_two_fifths_r_squared() {
+    let spin_after = |lever: f32, seconds: f32| {
+        let mut b = builder(false);
+        let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.8, restitution: 0.0, rolling: lever });
+        ground(&mut b, m);
+        let ball = dynamic(&mut b, "ball", ShapeDef::Sphere { radius: R }, m, Vec3::new(0.0, 0.0, R), Quat::IDENTITY);
+        let mut w = world(b);
+        // settle onto the floor, then spin
+        for _ in 0..steps_for(0.1) {
+            w.step();
+        }
+        let model = w.model.clone();
+        w.state.set_body_velocity(&model, ball, Vec3::ZERO, Vec3::new(0.0, 0.0, 10.0));
+        for _ in 0..steps_for(seconds) {
+            w.step();
+        }
+        w.state.body_angular_velocity[ball as usize].z
+    };
+    let lever = 2e-4;
+    let decel = lever * G / (0.4 * R * R);
+    let at = spin_after(lever, 0.3);
+    let expected = 10.0 - decel * 0.3;
+    println!("spin after 0.3 s: {at:.2} rad/s, expected {expected:.2} (deceleration {decel:.1} rad/s^2)");
+    assert!((at - expected).abs() < 0.1 * 10.0, "{at} rad/s against {expected}");
+    assert!(spin_after(lever, 1.0).abs() < 0.05, "it stops");
+    assert!(spin_after(0.0, 1.0) > 9.5, "without resistance it spins on");
+}

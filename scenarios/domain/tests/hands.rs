@@ -498,13 +498,13 @@ fn a_finger_squeezing_two_cubes_together_is_still_for_5_s() {
 /// Two 35 mm balls side by side on the floor, closed on and lifted 10 cm by the Robotiq:
 /// where each ball ends up [m] (z of both), with the pads' rolling resistance as in the hand
 /// file or replaced by `rolling`.
-fn robotiq_lifts_two_balls(rolling: Option<f32>) -> (f32, f32) {
+fn robotiq_lifts_two_balls(rolling: Option<f32>, row_yaw: f32) -> (f32, f32) {
     let r = 0.0175;
     let mut s = Scene::new(Settings::default(), 0.5);
     let m = 1000.0 * 4.0 / 3.0 * std::f32::consts::PI * r * r * r;
     let a = s.object("a", ShapeDef::Sphere { radius: r }, m, Vec3::new(-r - 0.0005, 0.0, r));
     let b = s.object("b", ShapeDef::Sphere { radius: r }, m, Vec3::new(r + 0.0005, 0.0, r));
-    let hand = s.hand("robotiq_2f85", Vec3::new(0.0, 0.0, 1.3 * r), Quat::IDENTITY);
+    let hand = s.hand("robotiq_2f85", Vec3::new(0.0, 0.0, 1.3 * r), Quat::from_rotation_z(row_yaw));
     if let Some(rolling) = rolling {
         s.builder.set_material_pair(hand.materials[0], s.material, PairMaterial { friction: 1.0, restitution: 0.0, rolling });
     }
@@ -513,19 +513,22 @@ fn robotiq_lifts_two_balls(rolling: Option<f32>) -> (f32, f32) {
     let (_, grip) = sim.close_until_done(3.0);
     assert_eq!(grip, Grip::Stalled);
     sim.move_by(Vec3::new(0.0, 0.0, 0.1));
-    sim.run(1.0);
+    sim.run(3.0);
     (sim.z(a), sim.z(b))
 }
 
 /// Two balls squeezed in a row between flat pads have no equilibrium with point contacts: the
 /// pads' friction and the balls' on each other turn them like meshing gears and they roll out
 /// downwards however hard the pads press. A rubber pad's contact patch resists the turn
-/// (`pad_rolling`, `solver::rolling`): the balls come up with the hand.
+/// (`pad_rolling`, `solver::rolling`): the balls come up with the hand and stay for 3 s, also
+/// with the row 17 degrees off the closing axis, which the patch's resistance to spin holds.
 #[test]
 fn robotiq_lifts_two_balls_in_a_row_only_with_the_pads_rolling_resistance() {
     let r = 0.0175;
-    let (a, b) = robotiq_lifts_two_balls(None);
-    assert!(a > r + 0.09 && b > r + 0.09, "with the pads' rolling resistance both balls rise 10 cm: z {a} and {b}");
-    let (a, b) = robotiq_lifts_two_balls(Some(0.0));
+    for yaw in [0.0, 0.3] {
+        let (a, b) = robotiq_lifts_two_balls(None, yaw);
+        assert!(a > r + 0.09 && b > r + 0.09, "row {yaw} rad off the closing axis: with the pads' rolling resistance both balls rise 10 cm and stay: z {a} and {b}");
+    }
+    let (a, b) = robotiq_lifts_two_balls(Some(0.0), 0.0);
     assert!(a < r + 0.01 && b < r + 0.01, "point contacts let both roll out: z {a} and {b}");
 }
