@@ -335,3 +335,22 @@ targets = [1, 2]
     let report = runs::report::report(&out).unwrap();
     assert!(report.contains("**Warnings**") && warnings.iter().all(|w| report.contains(w.as_str())), "{report}");
 }
+
+/// The sweep files shipped in `data/sweeps/` (the README's tables come from them) read and
+/// pass the real runner's checks.
+#[test]
+fn the_shipped_sweep_files_read_and_validate() {
+    use runs::sweep::TrialRunner;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/sweeps");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let sweep = runs::sweep::Sweep::from_toml(&path.display().to_string(), &text).unwrap_or_else(|e| panic!("{e}"));
+            runs::ProtocolRunner::new().validate(&sweep).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            seen += 1;
+        }
+    }
+    assert!(seen >= 1, "no sweep files in {}", dir.display());
+}
