@@ -85,7 +85,7 @@ fn one_thread_and_two_threads_give_identical_worlds() {
 /// The hash of six P30 worlds after 600 steps. It changes whenever the physics changes on
 /// purpose (a solver, narrow-phase or default-settings change): then run this test, check
 /// that the other physics tests still pass, and paste the new value it prints here.
-const GOLDEN: u64 = 0xbc7605ef4654e487;
+const GOLDEN: u64 = 0x215f7097feab9450;
 
 #[test]
 fn golden_hash_of_six_p30_worlds() {

@@ -162,6 +162,9 @@ pub struct Model {
     pub(crate) body_inv_inertia: Vec<Mat3>,
     /// inertia about the centre of mass in the body frame [kg m^2]; zero when not dynamic
     pub(crate) body_inertia: Vec<Mat3>,
+    /// the body-frame inertia is a multiple of the identity (cubes, spheres): it is the same
+    /// in every frame, and free rotation has no gyroscopic term
+    pub(crate) body_isotropic: Vec<bool>,
     /// centre of mass in the body (shape) frame [m]
     pub(crate) body_local_com: Vec<Vec3>,
     /// the pose and velocity each world starts from
@@ -220,6 +223,9 @@ impl Model {
     }
     pub fn body_inertia(&self) -> &[Mat3] {
         &self.body_inertia
+    }
+    pub fn body_isotropic(&self) -> &[bool] {
+        &self.body_isotropic
     }
     pub fn body_local_com(&self) -> &[Vec3] {
         &self.body_local_com
@@ -368,6 +374,7 @@ impl ModelBuilder {
             body_inv_mass: Vec::with_capacity(n),
             body_inv_inertia: Vec::with_capacity(n),
             body_inertia: Vec::with_capacity(n),
+            body_isotropic: Vec::with_capacity(n),
             body_local_com: Vec::with_capacity(n),
             body_initial: Vec::with_capacity(n),
             half_spaces: Vec::new(),
@@ -422,6 +429,8 @@ impl ModelBuilder {
             model.body_inv_mass.push(inv_mass);
             model.body_inv_inertia.push(inv_inertia);
             model.body_inertia.push(inertia);
+            let diagonal = Mat3::from_diagonal(Vec3::splat(inertia.x_axis.x));
+            model.body_isotropic.push(inertia == diagonal);
         }
         check_joints(&self.joints, &self.couplings, n)?;
         model.jointed_pairs = self.joints.iter().map(|j| (j.body_a.min(j.body_b), j.body_a.max(j.body_b))).collect();

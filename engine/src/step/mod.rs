@@ -279,6 +279,12 @@ fn prepare_bodies(model: &Model, state: &State, ws: &mut Workspace) {
     for i in 0..model.body_count() {
         let awake = state.body_awake[i];
         let (record, inv_inertia) = match model.body_kind[i] {
+            // an isotropic body's inertia is the same in every frame and it turns freely
+            // without a gyroscopic term: nothing to rotate, nothing to solve
+            BodyKind::Dynamic if awake && model.body_isotropic[i] => {
+                let record = BodyState::moving(state.body_velocity[i], state.body_angular_velocity[i], model.body_inv_mass[i], BodyState::MOTION_DYNAMIC);
+                (record, model.body_inv_inertia[i])
+            }
             BodyKind::Dynamic if awake => {
                 let r = Mat3::from_quat(state.body_rotation[i]);
                 let inv_i = r * model.body_inv_inertia[i] * r.transpose();
