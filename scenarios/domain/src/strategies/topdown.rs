@@ -26,8 +26,8 @@
 //! two sides differ (fingers 1 and 2 side by side, 75 mm across, facing finger 3 alone, 25 mm),
 //! so its grasps are tried with the closing axis either way round: finger 3 goes where the
 //! neighbours are. That took Barrett single picks on 12-cube surfaces from 75 to 94 of 100
-//! (`SET=n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`; the tests'
-//! seeds, `SEEDS=test ... 40`: 30 to 37).
+//! (`probe trial barrett_bh8 cube_m_s surface opo 1 100 --set n_objects=12`; the tests'
+//! seeds, `--seeds test`, 40 trials: 30 to 37).
 
 use engine::Vec3;
 use glam::Vec2;
@@ -225,7 +225,7 @@ fn grasp_of_at(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], 
 /// feasible, then clear of the walls, then (taking several) sweeping in the target count, then
 /// landing least deep on objects under its fingers. Ranking the count before the landing
 /// among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
-/// (`one_trial robotiq_2f85 cube_m_s pile opo 2 20`, `SEEDS=test` and not; 8 and 2 before), on
+/// (`probe trial robotiq_2f85 cube_m_s pile opo 2 20`, `--seeds test` and not; 8 and 2 before), on
 /// surfaces 19 and 17 (18, 17); for single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
 struct Rank(bool, bool, bool, bool, f32);
@@ -246,7 +246,7 @@ const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
 /// clearances each side of the object a single pick tries [m]: narrower openings land the
 /// fingers nearer the object, off its neighbours (Barrett on 12-cube surfaces,
-/// `SET=n_objects=12 one_trial barrett_bh8 cube_m_s surface opo 1 100`: 62 of 100 with
+/// `probe trial barrett_bh8 cube_m_s surface opo 1 100 --set n_objects=12`: 62 of 100 with
 /// 12 mm only, 75 with 7 and 4 mm too; on 6 cubes 95 and 96). Among equally ranked
 /// candidates the wider wins: 4 mm is twice the pose estimate's noise.
 const SINGLE_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
@@ -255,8 +255,8 @@ const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
 
 /// The candidate grasps of a set: several objects with the closing axis along their principal
 /// direction only, so that they stand in a row between the fingers (across it they lie side by
-/// side between the pads and squeeze out: Robotiq p = 2 on 12-cube surfaces, `P=2 N=12
-/// grasp_probe robotiq_2f85 cube_m_s 0 0 0 30`, held exactly two in 3 of 30 when the tighter
+/// side between the pads and squeeze out: Robotiq p = 2 on 12-cube surfaces, `probe grasp
+/// robotiq_2f85 cube_m_s 0 0 0 30 --p 2 --n 12`, held exactly two in 3 of 30 when the tighter
 /// span across was tried too, 27 without it); a single object also across its faces, turns
 /// between and shifts of the centre, since one object leaves room to move the fingers off its
 /// neighbours. Each with its cost among equally ranked plans: the span along the closing axis

@@ -28,7 +28,7 @@
 //! (walls behind the pushed object, or neighbours in its path); on larger floors it does.
 //!
 //! Figures from the hand's forward kinematics with the shipped `data/hands/softhand2.toml`
-//! (`examples/softhand_probe.rs MODE=fk` prints them, `S1=0.35` at the pre-close): open, the
+//! (`probe softhand --mode fk` prints them, `--s1 0.35` at the pre-close): open, the
 //! fingertips reach 0.12 m along +y and the thumb tip 0.09 m along -y and 0.05 m along +x;
 //! pre-closed, the links span x -0.038..0.035 m and y -0.093..0.106 m, and the fingertips
 //! and the thumb tip hang 14-28 mm below the TCP (they meet the floor as the hand arrives and
@@ -44,12 +44,12 @@ mod pushes;
 
 /// What the closing hand takes, TCP frame: object centres in either rectangle (min corner,
 /// max corner) [m]: under the fingers, out to where they come down (with the drag), and the
-/// thumb's path from the wrist side. From traces with `examples/softhand_probe.rs TRACE=1`:
+/// thumb's path from the wrist side. From traces with `probe softhand --trace`:
 /// with the thumb's path left out, 11 of 40 single picks on 6 cubes took a second cube.
 const SWEEP: [(Vec2, Vec2); 2] = [(Vec2::new(-0.035, -0.04), Vec2::new(0.03, 0.12)), (Vec2::new(-0.015, -0.10), Vec2::new(0.065, -0.03))];
 /// An object whose centre is this near the sweep touches the hand: its footprint reaches
 /// 7.5 mm into the sweep for a 35 mm cube [m]. [assumption] Over 180 single picks on 6-cube
-/// surfaces (`examples/softhand_picks.rs`, pre-close 0.3) the margin changed the picks'
+/// surfaces (`probe picks`, pre-close 0.3) the margin changed the picks'
 /// success by at most 2 (164-166 of 180) but much what the planner judges feasible: 147 of
 /// 180 with none (143 of them held one), 63 with 0.01 m (62), 32 with 0.0175 m (32).
 const TOUCH_MARGIN: f32 = 0.01;
@@ -67,7 +67,7 @@ const SLIDES: [f32; 4] = [0.0, 0.02, 0.04, 0.06];
 const YAWS: usize = 24;
 /// How far the hand moves along its fingers while closing, starting `DRAG_AFTER` into the
 /// close (`protocols::opo_round`): the thumb, down by then, pushes the objects into the
-/// curling fingers. [assumption] chosen with `examples/softhand_probe.rs` (single cubes, 3 on
+/// curling fingers. [assumption] chosen with `probe softhand` (single cubes, 3 on
 /// the floor, 40 scenes: no drag 21, 0.03 m 28, 0.05-0.07 m 31, best started early; with the
 /// pre-close, no drag held one in 122 of the 180 picks) [m]
 pub const DRAG: f32 = 0.06;
@@ -140,7 +140,7 @@ fn spread_of(obs: &Observation, set: &[usize]) -> f32 {
 /// the most room between the sweep and the nearest other object (to 0.1 mm), then the
 /// tightest cluster (ties keep the first: the smallest slide, the first yaw). Room as a
 /// distance rather than a count of objects within `TOUCH_MARGIN`: over the 180 single picks
-/// of `examples/softhand_picks.rs`, 175 held one (168 with the count first).
+/// of `probe picks`, 175 held one (168 with the count first).
 type Rank = (bool, bool, bool, i32, i32, i32);
 
 fn rank(obs: &Observation, plan: &GraspPlan, walls: bool, room: f32, spread: f32, k: u32) -> Rank {

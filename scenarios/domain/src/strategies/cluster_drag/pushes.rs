@@ -9,7 +9,7 @@
 //! scene it predicts has a feasible grasp. The round looks again after pushing and plans the
 //! grasp from what it sees, so the prediction only has to choose pushes worth making.
 //!
-//! Fist figures from the forward kinematics (`examples/softhand_probe.rs MODE=fk LINKS=1`),
+//! Fist figures from the forward kinematics (`probe softhand --mode fk --links`),
 //! TCP frame, fingers along +y: the curled fingers' fronts lie 45-54 mm ahead of the TCP from
 //! 20 mm below it to 45 mm above; below 10 mm above the TCP the links span x -0.038..0.034 m
 //! and y -0.054..0.054 m; the palm, 32 mm above the TCP, spans x -0.045..0.039 m and

@@ -1,18 +1,20 @@
-//! Single picks of the SoftHand-2 by `ClusterDrag`, through `opo_round`: for each trial the
-//! objects held, whether the plan was judged feasible, the grasp, how far the closing axis
-//! is off the target's faces, and every object's place in the TCP frame at plan time (for
-//! finding where neighbours hurt). `N` cubes (default 6), `TRIALS` per sweep seed, `SWEEPS`
-//! (default "7,8,9"); the last line sums up. The figures in `strategies/cluster_drag.rs` come
-//! from `cargo run --release -p scenarios --example softhand_picks` (180 picks).
+//! `probe picks`: single picks of the SoftHand-2 by `ClusterDrag`, through `opo_round`: for
+//! each trial the objects held, whether the plan was judged feasible, the grasp, how far the
+//! closing axis is off the target's faces, and every object's place in the TCP frame at plan
+//! time (for finding where neighbours hurt). `--n` cubes (default 6), `--trials` per sweep
+//! seed, `--sweeps` (default "7,8,9"); the last line sums up. The figures in
+//! `strategies/cluster_drag` come from it (180 picks).
+
+use super::flags::Flags;
 use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
 use scenarios::strategies::{envelope, Strategy};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
-fn main() {
-    let trials: u32 = std::env::var("TRIALS").map(|v| v.parse().unwrap()).unwrap_or(60);
-    let n: u32 = std::env::var("N").map(|v| v.parse().unwrap()).unwrap_or(6);
-    let sweeps: Vec<u64> = std::env::var("SWEEPS").unwrap_or("7,8,9".into()).split(',').map(|v| v.parse().unwrap()).collect();
+pub fn run(_args: &[String], flags: &Flags) {
+    let trials: u32 = flags.var("trials").map(|v| v.parse().unwrap()).unwrap_or(60);
+    let n: u32 = flags.var("n").map(|v| v.parse().unwrap()).unwrap_or(6);
+    let sweeps: Vec<u64> = flags.var("sweeps").unwrap_or("7,8,9".into()).split(',').map(|v| v.parse().unwrap()).collect();
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin("softhand2").unwrap();
     let env = envelope(&hand);

@@ -1,14 +1,14 @@
-//! Runs trials and prints their records: `cargo run --release -p runs --example one_trial -- HAND OBJECT SCENARIO PROTOCOL TARGET TRIALS`
-//! Env: `SET="n_objects=6,strategy=barrett_paper"` settings; `SEEDS=test` takes the seeds of
-//! `tests/protocols.rs` (else the probes' seeds), `SEEDS=5000:13` trial seeds from 5000 and
-//! scenes of sweep seed 13.
-mod probe_support;
+//! `probe trial HAND OBJECT SCENARIO PROTOCOL TARGET TRIALS`: runs trials and prints their
+//! records. `--set "n_objects=6,strategy=barrett_paper"` settings; `--seeds test` takes the
+//! seeds of `tests/protocols.rs` (else the probes' seeds), `--seeds 5000:13` trial seeds from
+//! 5000 and scenes of sweep seed 13.
+
+use super::flags::Flags;
 
 use scenarios::protocols::TrialContext;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
-fn main() {
-    let a: Vec<String> = std::env::args().collect();
+pub fn run(a: &[String], flags: &Flags) {
     let arg = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
     let (hand, object, scenario, protocol) = (arg(1, "robotiq_2f85"), arg(2, "cube_m_s"), arg(3, "surface"), arg(4, "opo"));
     let target: u32 = arg(5, "1").parse().unwrap();
@@ -16,10 +16,10 @@ fn main() {
     let ctx = TrialContext::new();
     let mut ws = engine::Workspace::new();
     let scenario = Scenario::from_name(&scenario).unwrap();
-    let params = probe_support::params_from_env();
-    let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
-    // SEEDS=FIRST:SWEEP: trial seeds from FIRST, scenes from sweep seed SWEEP
-    let given = std::env::var("SEEDS").ok().and_then(|s| s.split_once(':').map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap())));
+    let params = flags.params();
+    let test_seeds = flags.var("seeds").is_ok_and(|s| s == "test");
+    // --seeds FIRST:SWEEP: trial seeds from FIRST, scenes from sweep seed SWEEP
+    let given = flags.var("seeds").ok().and_then(|s| s.split_once(':').map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap())));
     let (seed0, sweep_seed) = given.unwrap_or(if test_seeds { (0x5eed, 11) } else { (1000, 7) });
     let mut ok = 0;
     for trial in 0..trials {

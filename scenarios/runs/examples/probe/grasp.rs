@@ -1,19 +1,21 @@
-//! Probes single-object grasps on surface scenes with a hand-set TCP height, yaw offset and
-//! Barrett spread: `grasp_probe HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`
-//! (DZ: the TCP's height above the object's centre [m]; a SPREAD other than 0 replaces the
-//! plan's). Env: `SET=` settings as in one_trial (`SET=strategy=barrett_paper` plans with
-//! `barrett_paper`), `TRIPOD=1` a tripod opening, `FORCE=1` the force-capped
-//! close instead of the stepping routine, `RECORD=1` prints each round's record, `TRACE=1`
-//! traces the links (`STEPSEED=` seeds its stepping routine).
-mod probe_support;
+//! `probe grasp HAND OBJECT DZ YAW_OFFSET SPREAD TRIALS`: single-object grasps on surface
+//! scenes with a hand-set TCP height, yaw offset and Barrett spread (DZ: the TCP's height above
+//! the object's centre [m]; a SPREAD other than 0 replaces the plan's). Flags: `--p` objects
+//! to grasp, `--scenario pile`, `--n` objects in the scene, `--set` settings (`--set
+//! strategy=barrett_paper` plans with `barrett_paper`), `--seeds test`, `--only 3,7` those
+//! trials, `--show` the observation and plan, `--offx`/`--offy` the object in the TCP frame,
+//! `--opening`, `--preshape`, `--tripod` a tripod opening, `--force` the force-capped close
+//! instead of the stepping routine, `--record` each round's record, `--trace` the links
+//! (`--stepseed` seeds the stepping routine).
+
+use super::flags::Flags;
 
 use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialSettings, TrialWorld};
 use scenarios::rng::Rng;
 use scenarios::strategies::envelope;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
-fn main() {
-    let a: Vec<String> = std::env::args().collect();
+pub fn run(a: &[String], flags: &Flags) {
     let arg = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
     let hand_name = arg(1, "barrett_bh8");
     let object = arg(2, "cube_m_s");
@@ -21,16 +23,16 @@ fn main() {
     let yaw_offset: f32 = arg(4, "0.0").parse().unwrap();
     let spread: f32 = arg(5, "0.0").parse().unwrap();
     let trials: u32 = arg(6, "10").parse().unwrap();
-    // P: objects to grasp (default 1); SCENARIO: surface (default) or pile
-    let p: u32 = std::env::var("P").map(|v| v.parse().unwrap()).unwrap_or(1);
-    let scenario = Scenario::from_name(&std::env::var("SCENARIO").unwrap_or_else(|_| "surface".into())).unwrap();
+    // --p: objects to grasp (default 1); --scenario: surface (default) or pile
+    let p: u32 = flags.var("p").map(|v| v.parse().unwrap()).unwrap_or(1);
+    let scenario = Scenario::from_name(&flags.var("scenario").unwrap_or_else(|_| "surface".into())).unwrap();
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin(&hand_name).unwrap();
     let env = envelope(&hand);
-    // SEEDS=test: the seeds of tests/protocols.rs; ONLY=3,7: just those trials
-    let test_seeds = std::env::var("SEEDS").is_ok_and(|s| s == "test");
+    // --seeds test: the seeds of tests/protocols.rs; --only 3,7: just those trials
+    let test_seeds = flags.var("seeds").is_ok_and(|s| s == "test");
     let (seed0, sweep_seed) = if test_seeds { (0x5eed, 11) } else { (1000, 7) };
-    let only: Vec<u32> = std::env::var("ONLY").map(|v| v.split(',').map(|t| t.parse().unwrap()).collect()).unwrap_or_default();
+    let only: Vec<u32> = flags.var("only").map(|v| v.split(',').map(|t| t.parse().unwrap()).collect()).unwrap_or_default();
     let mut ok = 0;
     for trial in 0..trials {
         if !only.is_empty() && !only.contains(&trial) {
@@ -42,11 +44,11 @@ fn main() {
             trial,
             seed: seed0 + trial as u64,
             scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
-            // SET="bin_width=0.6": settings as in one_trial
-            params: probe_support::params_from_env(),
+            // --set bin_width=0.6: settings as in `probe trial`
+            params: flags.params(),
         };
         let mut settings = TrialSettings::default().with_params(&spec.params);
-        if let Ok(n) = std::env::var("N") {
+        if let Ok(n) = flags.var("n") {
             settings.n_objects = n.parse().unwrap();
         }
         let strategy = settings.strategy_for(&env, p);
@@ -57,7 +59,7 @@ fn main() {
         let mut rng = Rng::new(spec.seed);
         let obs = observe_bin(&world, false, &settings, &mut rng);
         let Some(mut plan) = strategy.plan(&obs, &env, p) else { continue };
-        if std::env::var("SHOW").is_ok() {
+        if flags.var("show").is_ok() {
             for o in &obs.objects {
                 let yaw = o.rotation.to_euler(glam::EulerRot::ZYX).0;
                 println!("   object {:.3} {:.3} {:.3} yaw {:.2}", o.position.x, o.position.y, o.position.z, yaw);
@@ -76,7 +78,7 @@ fn main() {
             plan.position.z = nearest.position.z + dz;
         }
         plan.yaw += yaw_offset;
-        if let (Ok(ox), Ok(oy)) = (std::env::var("OFFX"), std::env::var("OFFY")) {
+        if let (Ok(ox), Ok(oy)) = (flags.var("offx"), flags.var("offy")) {
             // the object's place in the TCP frame
             let off = glam::Vec2::new(ox.parse().unwrap(), oy.parse().unwrap());
             let tcp_yaw = plan.yaw - env.closing_yaw;
@@ -85,29 +87,29 @@ fn main() {
             plan.position.x = nearest.position.x - world.x;
             plan.position.y = nearest.position.y - world.y;
         }
-        if let Ok(o) = std::env::var("OPENING") {
+        if let Ok(o) = flags.var("opening") {
             plan.opening = o.parse().unwrap();
         }
-        if let Ok(v) = std::env::var("PRESHAPE") {
+        if let Ok(v) = flags.var("preshape") {
             plan.preshape = v.parse().unwrap();
         }
         if spread != 0.0 {
             plan.spread = spread;
         }
         // TRIPOD=1: open about where the spread fingers' closing lines meet
-        plan.tripod |= std::env::var("TRIPOD").is_ok();
+        plan.tripod |= flags.var("tripod").is_ok();
         // FORCE=1: the force-capped close instead of the stepping routine
-        plan.stepping &= std::env::var("FORCE").is_err();
+        plan.stepping &= flags.var("force").is_err();
         let rim = model.layout.source.wall_height;
-        if std::env::var("TRACE").is_ok() {
-            trace(&mut world, &env, &plan, plan.position);
+        if flags.var("trace").is_ok() {
+            trace(&mut world, &env, &plan, plan.position, flags);
             continue;
         }
         let mut relook = |w: &TrialWorld, rng: &mut Rng| strategy.plan(&observe_bin(w, false, &settings, rng), &env, p);
         match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => {
                 ok += (out.record.q == p) as u32;
-                if std::env::var("RECORD").is_ok() {
+                if flags.var("record").is_ok() {
                     println!("{:?}", out.record);
                 }
                 println!(
@@ -127,7 +129,7 @@ fn main() {
     println!("{hand_name} {object} dz {dz} yaw+{yaw_offset} spread {spread}: {ok}/{trials}");
 }
 
-fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan: &scenarios::strategies::GraspPlan, obj: engine::Vec3) {
+fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan: &scenarios::strategies::GraspPlan, obj: engine::Vec3, flags: &Flags) {
     use scenarios::hands::Grip;
     let target = plan.position;
     if env.spreads {
@@ -159,7 +161,7 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
     show(world, "at grasp");
     println!("   tcp {:.3} {:.3} {:.3} tcp yaw {:.2}", target.x, target.y, target.z, plan.yaw - env.closing_yaw);
     if plan.stepping {
-        world.hand.step_close(scenarios::hands::SteppingRoutine::default(), std::env::var("STEPSEED").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap();
+        world.hand.step_close(scenarios::hands::SteppingRoutine::default(), flags.var("stepseed").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap();
     } else {
         world.hand.close(Some(plan.force)).unwrap();
     }

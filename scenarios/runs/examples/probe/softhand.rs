@@ -1,9 +1,12 @@
-//! Probes the SoftHand-2: `MODE=fk` prints the fingertips' path (TCP frame) as the hand
-//! closes in free air; `MODE=plan` runs single picks where `ClusterDrag` plans them; the
-//! default places the TCP by hand over the first object: `Z` (TCP height [m]), `OX`/`OY`
-//! (the object in the TCP frame), `YAW`, `FACE=1` (fingers along x towards the bin's centre),
-//! `PRE` (pre-shape), `DX`/`DY` (a drag towards the object). `N` objects of `OBJ` on a
-//! surface, `TRIALS` scenes, `TRACE=1` prints links, forces and joints at the stall.
+//! `probe softhand`: the SoftHand-2. `--mode fk` prints the fingertips' path (TCP frame) as
+//! the hand closes in free air; `--mode plan` runs single picks where `ClusterDrag` plans them;
+//! the default places the TCP by hand over the first object: `--z` (TCP height [m]), `--ox`/
+//! `--oy` (the object in the TCP frame), `--yaw`, `--face` (fingers along x towards the bin's
+//! centre), `--facec`, `--s1`/`--pre` (synergies), `--zp`/`--shift`, `--dx`/`--dy` (a drag
+//! towards the object). `--n` objects of `--obj` on a surface, `--trials` scenes, `--trace`
+//! prints links, forces and joints at the stall (`--links`, `--tt` more).
+
+use super::flags::Flags;
 use engine::Vec3;
 use scenarios::hands::{Grip, Opening};
 use scenarios::protocols::{held, observe_bin, Counting, TrialContext, TrialModel, TrialSettings, TrialWorld};
@@ -11,16 +14,16 @@ use scenarios::rng::Rng;
 use scenarios::strategies::Strategy;
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
-fn env(k: &str, d: f32) -> f32 {
-    std::env::var(k).map(|v| v.parse().unwrap()).unwrap_or(d)
+fn env(flags: &Flags, k: &str, d: f32) -> f32 {
+    flags.var(&k.to_lowercase()).map(|v| v.parse().unwrap()).unwrap_or(d)
 }
 
-fn main() {
-    let object = std::env::var("OBJ").unwrap_or("cube_m_s".into());
-    let trials = env("TRIALS", 6.0) as u32;
+pub fn run(_args: &[String], flags: &Flags) {
+    let object = flags.var("obj").unwrap_or("cube_m_s".into());
+    let trials = env(flags, "TRIALS", 6.0) as u32;
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin("softhand2").unwrap();
-    let mode = std::env::var("MODE").unwrap_or("grasp".into());
+    let mode = flags.var("mode").unwrap_or("grasp".into());
     let mut ok = 0;
     for trial in 0..trials {
         let spec = TrialSpec {
@@ -32,7 +35,7 @@ fn main() {
             params: Default::default(),
         };
         let mut settings = TrialSettings::default();
-        settings.n_objects = env("N", 1.0) as u32;
+        settings.n_objects = env(flags, "N", 1.0) as u32;
         let scene = ctx.scene(&spec, &settings).unwrap();
         let model = TrialModel::build(&scene, &hand).unwrap();
         let mut ws = engine::Workspace::new();
@@ -52,14 +55,14 @@ fn main() {
         let centre = model.layout.source.centre;
         let to_centre = glam::Vec2::new(centre.x - o.position.x, centre.y - o.position.y);
         let yaw = if mode == "plan" { plan.yaw - std::f32::consts::FRAC_PI_2 } else { 0.0 }
-            + env("YAW", 0.0)
-            + if std::env::var("FACE").is_ok() {
+            + env(flags, "YAW", 0.0)
+            + if flags.var("face").is_ok() {
                 if to_centre.x > 0.0 {
                     -std::f32::consts::FRAC_PI_2
                 } else {
                     std::f32::consts::FRAC_PI_2
                 }
-            } else if std::env::var("FACEC").is_ok() {
+            } else if flags.var("facec").is_ok() {
                 to_centre.y.atan2(to_centre.x) - std::f32::consts::FRAC_PI_2
             } else {
                 0.0
@@ -67,7 +70,7 @@ fn main() {
         let q = engine::Quat::from_rotation_z(yaw);
         if mode == "fk" {
             let home = model.home.0;
-            world.hand.open(Opening::Synergies { close: env("S1", 0.0), preshape: env("PRE", 0.0) }).unwrap();
+            world.hand.open(Opening::Synergies { close: env(flags, "S1", 0.0), preshape: env(flags, "PRE", 0.0) }).unwrap();
             world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
             let t = world.time();
             world.run_until(t + 0.5).unwrap();
@@ -97,7 +100,7 @@ fn main() {
                 }
                 println!("{s}");
             }
-            if std::env::var("LINKS").is_ok() {
+            if flags.var("links").is_ok() {
                 // every body's box in the TCP frame once closed (LINKS=1): the fist a push uses
                 let palm = world.hand.hand().palm;
                 for (name, body) in world.hand.hand().links.iter().map(|l| (l.name.as_str(), l.body)).chain([("palm", palm)]) {
@@ -110,36 +113,36 @@ fn main() {
             return;
         }
         // object in TCP frame at (OX, OY); TCP height Z above the floor
-        let off = q * Vec3::new(env("OX", 0.0), env("OY", 0.0), 0.0);
-        let mut target = Vec3::new(o.position.x - off.x, o.position.y - off.y, env("Z", 0.03));
+        let off = q * Vec3::new(env(flags, "OX", 0.0), env(flags, "OY", 0.0), 0.0);
+        let mut target = Vec3::new(o.position.x - off.x, o.position.y - off.y, env(flags, "Z", 0.03));
         if mode == "plan" {
             target = plan.position;
-            target.z = env("ZP", target.z);
-            target += q * Vec3::new(0.0, env("SHIFT", 0.0), 0.0);
+            target.z = env(flags, "ZP", target.z);
+            target += q * Vec3::new(0.0, env(flags, "SHIFT", 0.0), 0.0);
         }
-        let drag = q * Vec3::new(env("DX", 0.0), env("DY", 0.0), 0.0);
-        world.hand.open(Opening::Synergies { close: env("S1", 0.0), preshape: env("PRE", 0.0) }).unwrap();
+        let drag = q * Vec3::new(env(flags, "DX", 0.0), env(flags, "DY", 0.0), 0.0);
+        world.hand.open(Opening::Synergies { close: env(flags, "S1", 0.0), preshape: env(flags, "PRE", 0.0) }).unwrap();
         world.move_tcp(target + drag * -1.0 + Vec3::new(0.0, 0.0, 0.1), yaw).unwrap();
         world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
         world.move_tcp(target - drag, yaw).unwrap();
         if drag.length() > 0.0 {
             world.move_tcp(target, yaw).unwrap();
         }
-        if std::env::var("TRACE").is_ok() {
+        if flags.var("trace").is_ok() {
             for ob in &obs.objects {
                 let c = q.inverse() * (ob.position - target);
                 println!("  before: cube at {:.3},{:.3} (TCP frame)", c.x, c.y);
             }
         }
         world.hand.close(None).unwrap();
-        let drag_y = env("DRAGY", if mode == "plan" { plan.drag } else { 0.0 });
+        let drag_y = env(flags, "DRAGY", if mode == "plan" { plan.drag } else { 0.0 });
         if drag_y != 0.0 {
             let t = world.time();
-            world.run_until(t + env("TDRAG", if mode == "plan" { scenarios::strategies::DRAG_AFTER as f32 } else { 0.5 }) as f64).unwrap();
+            world.run_until(t + env(flags, "TDRAG", if mode == "plan" { scenarios::strategies::DRAG_AFTER as f32 } else { 0.5 }) as f64).unwrap();
             world.move_tcp(target + q * Vec3::new(0.0, drag_y, 0.0), yaw).unwrap();
             target += q * Vec3::new(0.0, drag_y, 0.0);
         }
-        if std::env::var("TT").is_ok() {
+        if flags.var("tt").is_ok() {
             // joints every 50 ms through the close (TT=1)
             for _ in 0..30 {
                 let t = world.time();
@@ -157,7 +160,7 @@ fn main() {
             }
         }
         let g = world.until_grip(4.0, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing)).unwrap();
-        if std::env::var("TRACE").is_ok() {
+        if flags.var("trace").is_ok() {
             for &b in world.objects() {
                 let c = q.inverse() * (world.state.body_position(world.model(), b) - target);
                 println!("  cube at {:.3},{:.3},{:.3} (TCP frame)", c.x, c.y, c.z);
