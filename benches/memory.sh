@@ -15,7 +15,7 @@ small=${1:-benches/sweeps/mem_1k.toml}
 large=${2:-benches/sweeps/mem_10k.toml}
 mog=${MOG:-./target/release/mog}
 if [ ! -x "$mog" ]; then
-    nice -n 10 cargo build --release -p scenarios --bin mog
+    nice -n 10 cargo build --release -p mog --bin mog
 fi
 
 # runs one sweep; prints "peak_kib trials seconds"

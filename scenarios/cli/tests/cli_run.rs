@@ -1,6 +1,6 @@
-//! End-to-end tests of `mog run`, `mog report` and `mog list`: the binary with its test-only
-//! fake runner (`MOGBENCH_FAKE_RUNNER=1`), a real SIGKILL part way then `--resume`, and every
-//! bad-input case with its exit code and message.
+//! End-to-end tests of `mog run`, `mog report` and `mog list`: the command line with the test
+//! support's fake runner (`mog-fake`, the same `mog::main_with` as `mog`), a real SIGKILL part
+//! way then `--resume`, signals, and every bad-input case with its exit code and message.
 
 #[path = "../../runs/tests/sweep_support/mod.rs"]
 mod sweep_support;
@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use sweep_support::{assert_same, read_table, scratch, SMALL};
 
 fn mog(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mog")).args(args).env("MOGBENCH_FAKE_RUNNER", "1").output().expect("run mog")
+    Command::new(env!("CARGO_BIN_EXE_mog-fake")).args(args).output().expect("run mog-fake")
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -76,9 +76,8 @@ fn the_same_sweep_in_shards_through_the_cli_equals_the_whole() {
 /// Starts a slow fake run in the background: 240 trials at 10 ms on 2 threads, about 1.2 s,
 /// in parts of 8 trials; its output goes where `output` says.
 fn slow_run(sweep: &Path, out: &Path, output: fn() -> Stdio) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_mog"))
+    Command::new(env!("CARGO_BIN_EXE_mog-fake"))
         .args(run_args(sweep, out, &["--threads", "2", "--part-trials", "8"]))
-        .env("MOGBENCH_FAKE_RUNNER", "1")
         .env("MOGBENCH_FAKE_SLEEP_MS", "10")
         .stdout(output())
         .stderr(output())

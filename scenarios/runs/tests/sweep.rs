@@ -298,7 +298,7 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
 /// metrics, and for no other: the fake runner's OPO trials diverge now and then.
 #[test]
 fn the_report_warns_of_cells_with_more_than_one_percent_of_trials_left_out() {
-    use runs::sweep::fake::FakeRunner;
+    use sweep_support::fake::FakeRunner;
     let text = r#"
 name = "warn"
 seed = 5

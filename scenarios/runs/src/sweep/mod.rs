@@ -28,7 +28,6 @@
 //! - `run`: `run_sweep`, the parallel loop and the writer.
 //! - `eta`: the time a running sweep has left, per protocol (OPO trials are fast, APT and
 //!   PTA slow).
-//! - `fake`: a test-only runner that simulates nothing.
 //! - `seed`: stable hashing.
 //!
 //! The flow: read (`Sweep`) -> check (`TrialRunner::validate`) -> number (`Plan`) -> check the
@@ -37,7 +36,6 @@
 
 pub mod dataset;
 pub mod eta;
-pub mod fake;
 mod file;
 pub mod names;
 mod plan;

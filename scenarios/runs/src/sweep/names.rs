@@ -35,7 +35,6 @@ pub fn strategies() -> Vec<(&'static str, &'static str)> {
             "the lab's Barrett routine (HANDS.md): a 120-degree tripod pre-grasp, then stochastic finger steps; \
              select with [overrides] strategy = \"barrett_paper\" (paper_spread sets the pre-grasp)"
         }
-        "fake" => "test-only: synthetic records, simulates nothing (MOGBENCH_FAKE_RUNNER=1)",
         _ => "",
     };
     scenarios::strategies::STRATEGY_NAMES.iter().map(|&n| (n, doc(n))).collect()

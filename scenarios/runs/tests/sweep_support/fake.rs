@@ -4,17 +4,15 @@
 //! Python readers in CI) can be tested fast and deterministically. Its records say
 //! `strategy = "fake"` (or `"placeholder"`) and the files' `mogbench.runner` metadata names it.
 //!
-//! `mog run` uses it when `MOGBENCH_FAKE_RUNNER=1` is set (with `MOGBENCH_FAKE_SLEEP_MS` of wall
-//! time per trial, for the kill-and-resume test), and as the placeholder until the protocol
-//! runners of the benchmark issue land. Its numbers mean nothing.
+//! Test support, outside every library: the runs crate's tests use it, and the `mog-fake`
+//! binary (`scenarios/cli/tests/support/mog_fake.rs`, `mog` with this runner, for the command
+//! line's end-to-end tests and CI's table checks) includes it. Its numbers mean nothing.
 
 use std::time::{Duration, Instant};
 
-use super::file::Sweep;
+use runs::sweep::{check_sweep, default_n_objects, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::hands::HandParams;
 use scenarios::strategies::{default_for, envelope};
-use super::runner::{check_sweep, default_n_objects, SkippedCell, TrialRunner};
-use super::SweepError;
 use scenarios::rng::Rng;
 use scenarios::trial::{Protocol, RoundFailure, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 
