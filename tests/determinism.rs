@@ -6,26 +6,14 @@ mod common;
 use common::*;
 use mogbench::engine::batch::step_worlds;
 use mogbench::engine::state::DivergenceReason;
-use mogbench::engine::{Model, Quat, State, Status, Vec3};
+use mogbench::engine::{Model, Quat, Settings, State, Status, Vec3};
+use mogbench::scenarios::bench_scenes::{build_model, BenchScene};
 
-/// 30 cubes of 35 mm over a bin, as in the P30 benchmark scene.
+/// The P30 benchmark scene (`bench_scenes`: 30 cubes of 35 mm over a bin), the one the
+/// benchmarks run.
 fn p30(sleeping: bool) -> std::sync::Arc<Model> {
-    let mut b = builder(sleeping);
-    let m = material(&mut b, "m", 0.5, 0.0);
-    ground(&mut b, m);
-    bin(&mut b, m, 0.30, 0.20, 0.10);
-    let mut k = 0;
-    for layer in 0..2 {
-        for iy in 0..3 {
-            for ix in 0..5 {
-                let p = Vec3::new((ix as f32 - 2.0) * 0.056, (iy as f32 - 1.0) * 0.056, 0.03 + 0.05 * layer as f32);
-                let rot = Quat::from_rotation_z((37.0 * k as f32).to_radians()) * Quat::from_rotation_x((8.0 * ((k % 3) as f32 - 1.0)).to_radians());
-                dynamic(&mut b, &format!("cube_{k}"), cube(0.0175), m, p, rot);
-                k += 1;
-            }
-        }
-    }
-    model(b)
+    let scene = BenchScene::P30.describe();
+    std::sync::Arc::new(build_model(&scene, Settings { sleeping, ..scene.settings() }))
 }
 
 /// Worlds that differ by a small push on every cube, so each takes its own path.
@@ -85,7 +73,7 @@ fn one_thread_and_two_threads_give_identical_worlds() {
 /// The hash of six P30 worlds after 600 steps. It changes whenever the physics changes on
 /// purpose (a solver, narrow-phase or default-settings change): then run this test, check
 /// that the other physics tests still pass, and paste the new value it prints here.
-const GOLDEN: u64 = 0x215f7097feab9450;
+const GOLDEN: u64 = 0xe338d33d02a4afbc;
 
 #[test]
 fn golden_hash_of_six_p30_worlds() {

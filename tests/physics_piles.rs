@@ -3,7 +3,8 @@
 mod common;
 
 use common::*;
-use mogbench::engine::{Quat, Vec3};
+use mogbench::engine::{BodyKind, Quat, Settings, Vec3};
+use mogbench::scenarios::bench_scenes::{build_model, BenchScene};
 
 #[test]
 fn stack_of_ten_cubes_stands_for_ten_seconds() {
@@ -26,26 +27,13 @@ fn stack_of_ten_cubes_stands_for_ten_seconds() {
     assert!(worst < 1e-3, "a cube drifted {} mm", worst * 1e3);
 }
 
-/// 100 cubes of 35 mm dropped from a 5 x 4 x 5 grid into a 0.30 x 0.25 bin.
+/// The P100 benchmark scene (`bench_scenes`): 100 cubes of 35 mm dropped from a 5 x 4 x 5
+/// grid into a 0.30 x 0.25 bin.
 fn drop_hundred_cubes(sleeping: bool) -> (mogbench::engine::World, Vec<u32>) {
-    let half = 0.0175;
-    let mut b = builder(sleeping);
-    let m = material(&mut b, "m", 0.5, 0.0);
-    ground(&mut b, m);
-    bin(&mut b, m, 0.30, 0.25, 0.15);
-    let mut ids = Vec::new();
-    let mut k = 0;
-    for layer in 0..5 {
-        for iy in 0..4 {
-            for ix in 0..5 {
-                let p = Vec3::new((ix as f32 - 2.0) * 0.056, (iy as f32 - 1.5) * 0.056, 0.03 + 0.05 * layer as f32);
-                let rot = Quat::from_rotation_z((37.0 * k as f32).to_radians()) * Quat::from_rotation_x((8.0 * ((k % 3) as f32 - 1.0)).to_radians());
-                ids.push(dynamic(&mut b, &format!("cube_{k}"), cube(half), m, p, rot));
-                k += 1;
-            }
-        }
-    }
-    (world(b), ids)
+    let scene = BenchScene::P100.describe();
+    let model = build_model(&scene, Settings { sleeping, ..scene.settings() });
+    let ids = (0..model.body_count() as u32).filter(|&i| model.body_kind()[i as usize] == BodyKind::Dynamic).collect();
+    (mogbench::engine::World::new(std::sync::Arc::new(model)), ids)
 }
 
 /// Within the bin's footprint and above its floor (the top of a pile may stand above the walls).

@@ -20,7 +20,7 @@ use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ProjectionMask;
 
 use scenarios::metrics::{counts_status, CellAccumulator, CellMetrics, Moments, SopCalibration, TrialOutcome};
-use crate::output::{SummaryRow, TableWriter};
+use crate::output::{ColumnType, SummaryRow, TableWriter};
 use crate::sweep::dataset::{self, Manifest};
 use crate::sweep::{file_metadata, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
 use scenarios::trial::{Protocol, RoundFailure, StatusCounts, TrialStatus};
@@ -130,30 +130,36 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
     Ok(Summary { sweep, manifest, finished, cells })
 }
 
+/// The `trials` columns the summary reads, with the types it reads them as: a test holds them
+/// to the table's declaration (`TrialRow`), so a renamed or retyped column fails there.
+const TRIAL_COLUMNS_READ: [(&str, ColumnType); 16] = [
+    ("trial_id", ColumnType::UInt64),
+    ("target", ColumnType::UInt32),
+    ("n_objects", ColumnType::UInt32),
+    ("q", ColumnType::UInt32),
+    ("success", ColumnType::Boolean),
+    ("rounds", ColumnType::UInt32),
+    ("t_approach", ColumnType::Float64),
+    ("t_grasp", ColumnType::Float64),
+    ("t_lift", ColumnType::Float64),
+    ("t_opo", ColumnType::Float64),
+    ("t_transfer", ColumnType::Float64),
+    ("t_total", ColumnType::Float64),
+    ("returned", ColumnType::UInt32),
+    ("lost", ColumnType::UInt32),
+    ("feasible", ColumnType::Boolean),
+    ("status", ColumnType::Utf8),
+];
+
+/// The `rounds` columns the summary reads (`RoundRow`).
+const ROUND_COLUMNS_READ: [(&str, ColumnType); 2] = [("trial_id", ColumnType::UInt64), ("failure", ColumnType::Utf8)];
+
 /// Adds one trials part to the accumulators; gives its row count.
 fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, SweepError> {
     let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
     let file = File::open(path).map_err(|e| bad(&e))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
-    let columns = [
-        "trial_id",
-        "target",
-        "n_objects",
-        "q",
-        "success",
-        "rounds",
-        "t_approach",
-        "t_grasp",
-        "t_lift",
-        "t_opo",
-        "t_transfer",
-        "t_total",
-        "returned",
-        "lost",
-        "feasible",
-        "status",
-    ];
-    let mask = ProjectionMask::columns(builder.parquet_schema(), columns);
+    let mask = ProjectionMask::columns(builder.parquet_schema(), TRIAL_COLUMNS_READ.map(|(name, _)| name));
     let mut rows = 0u64;
     for batch in builder.with_projection(mask).build().map_err(|e| bad(&e))? {
         let b = batch.map_err(|e| bad(&e))?;
@@ -207,7 +213,7 @@ fn count_failures(path: &Path, accs: &mut [CellAcc]) -> Result<(), SweepError> {
     let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
     let file = File::open(path).map_err(|e| bad(&e))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
-    let mask = ProjectionMask::columns(builder.parquet_schema(), ["trial_id", "failure"]);
+    let mask = ProjectionMask::columns(builder.parquet_schema(), ROUND_COLUMNS_READ.map(|(name, _)| name));
     for batch in builder.with_projection(mask).build().map_err(|e| bad(&e))? {
         let b = batch.map_err(|e| bad(&e))?;
         let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
@@ -306,4 +312,20 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
         })?;
     }
     Ok(w.finish()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::{Record, RoundRow, TrialRow};
+
+    #[test]
+    fn the_columns_the_summary_reads_are_declared_with_those_types() {
+        for (table, read) in [(TrialRow::TABLE, &TRIAL_COLUMNS_READ[..]), (RoundRow::TABLE, &ROUND_COLUMNS_READ[..])] {
+            for (name, column_type) in read {
+                let declared = table.columns.iter().find(|c| c.name == *name).unwrap_or_else(|| panic!("{}: no column {name}", table.name));
+                assert_eq!(declared.column_type, *column_type, "{}.{name}", table.name);
+            }
+        }
+    }
 }
