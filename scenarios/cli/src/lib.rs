@@ -250,7 +250,7 @@ fn resume_command(args: &RunArgs) -> String {
 }
 
 fn run_with<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &sweep::RunOptions, progress: &mut Bar) -> Result<RunReport, SweepError> {
-    sweep::run_sweep(sweep, runner, options, progress)
+    runs::run_sweep(sweep, runner, options, progress)
 }
 
 fn print_report(sweep: &Sweep, options: &sweep::RunOptions, r: &RunReport) {

@@ -5,9 +5,11 @@
 pub mod error;
 pub mod output;
 mod protocol_runner;
+mod run;
 pub mod report;
 pub mod scene_file;
 pub mod summary;
 pub mod sweep;
 
 pub use protocol_runner::ProtocolRunner;
+pub use run::run_sweep;

@@ -10,7 +10,7 @@ use std::path::Path;
 use engine::Workspace;
 use runs::ProtocolRunner;
 use scenarios::protocols::{TrialContext};
-use runs::sweep::{self, NoProgress, RunOptions, Shard, SkippedCell, Sweep, SweepError, TrialRunner};
+use runs::sweep::{NoProgress, RunOptions, Shard, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::trial::{TrialRecord, TrialSpec};
 use sweep_support::{assert_same, read_table, scratch};
 
@@ -56,7 +56,7 @@ impl TrialRunner for Alone {
 
 fn run<R: TrialRunner>(sweep: &Sweep, runner: &R, out: &Path, threads: usize, shard: Shard) {
     let options = RunOptions { threads: Some(threads), shard, part_trials: 5, ..RunOptions::new(out) };
-    sweep::run_sweep(sweep, runner, &options, &mut NoProgress).expect("the sweep runs");
+    runs::run_sweep(sweep, runner, &options, &mut NoProgress).expect("the sweep runs");
 }
 
 #[test]

@@ -6,7 +6,8 @@ mod sweep_support;
 
 use std::path::Path;
 
-use runs::sweep::{self, dataset, run_sweep, NoProgress, Plan, RunOptions, Shard, SweepErrorKind};
+use runs::run_sweep;
+use runs::sweep::{self, dataset, NoProgress, Plan, RunOptions, Shard, SweepErrorKind};
 use sweep_support::{assert_same, read_table, scratch, small, Rows, SeedRunner};
 
 fn options(out: &Path, threads: usize) -> RunOptions {

@@ -25,14 +25,16 @@
 //! - `plan`: trial ids, seeds and shards.
 //! - `runner`: `TrialRunner`, the seam where the protocol runners plug in.
 //! - `dataset`: the results directory, its manifest and the resume rules.
-//! - `run`: `run_sweep`, the parallel loop and the writer.
+//! - `run`: `run_trials`, the parallel loop and the writer (`crate::run_sweep` adds the
+//!   summary when a run completes the sweep).
 //! - `eta`: the time a running sweep has left, per protocol (OPO trials are fast, APT and
 //!   PTA slow).
 //! - `seed`: stable hashing.
 //!
 //! The flow: read (`Sweep`) -> check (`TrialRunner::validate`) -> number (`Plan`) -> check the
-//! directory (`dataset::check_dir`) -> run and write (`run_sweep`) -> summarise
-//! (`crate::report`). Bad input is found in the first four, before anything is written.
+//! directory (`dataset::check_dir`) -> run and write (`run_trials`) -> summarise
+//! (`crate::summary`, which `crate::run_sweep` calls when a run completes the sweep; the
+//! report renders it). Bad input is found in the first four, before anything is written.
 
 pub mod dataset;
 pub mod eta;
@@ -51,7 +53,7 @@ pub use eta::{eta_text, Eta};
 pub use file::{key_text, Cell, Override, ProtocolTargets, Sweep, MAX_TRIALS_PER_CELL};
 pub use plan::{Plan, Shard, TRIAL_ID_STRIDE};
 pub use run::{
-    file_metadata, git_revision, run_sweep, skipped_record, NoProgress, Progress, RunOptions, RunReport, StopFlag, PART_SECONDS, PART_TRIALS, WINDOW,
+    file_metadata, git_revision, run_trials, skipped_record, NoProgress, Progress, RunOptions, RunReport, StopFlag, PART_SECONDS, PART_TRIALS, WINDOW,
 };
 pub use runner::{check_sweep, default_n_objects, SkippedCell, TrialRunner};
 pub use settings::Setting;

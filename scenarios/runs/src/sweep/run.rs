@@ -136,8 +136,9 @@ pub struct RunReport {
     /// parts written by this run
     pub parts: u32,
     pub wall: Duration,
-    /// every shard of the sweep is finished, and `summary` was written
+    /// every shard of the sweep is finished
     pub complete: bool,
+    /// the summary table, when `crate::run_sweep` wrote it
     pub summary: Option<PathBuf>,
     /// cells skipped, with their reasons (`protocol/hand/object/scenario/target`, reason)
     pub skipped_cells: Vec<(String, String)>,
@@ -176,10 +177,11 @@ pub fn git_revision() -> &'static str {
     }
 }
 
-/// Runs shard `options.shard` of `sweep` with `runner` into `options.out`. Every check (the
-/// runner's `validate`, the output directory) happens before anything is written; when this
-/// run completes the sweep (every shard finished), `DIR/summary.parquet` is written too.
-pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions, progress: &mut dyn Progress) -> Result<RunReport, SweepError> {
+/// Runs the trials of shard `options.shard` of `sweep` with `runner` into `options.out`. Every
+/// check (the runner's `validate`, the output directory) happens before anything is written.
+/// `RunReport::complete` says whether every shard has now finished; `crate::run_sweep` then
+/// writes the summary.
+pub fn run_trials<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions, progress: &mut dyn Progress) -> Result<RunReport, SweepError> {
     let started = Instant::now();
 
     // check everything first: nothing is written on bad input
@@ -218,9 +220,9 @@ pub fn run_sweep<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOptions
     let stopped = options.stop.raised();
     let parts_written = parts.finish()?;
 
-    // the summary, once every shard is in
+    // every shard in: the caller writes the summary (`crate::run_sweep`)
     let complete = stopped.is_none() && dataset::finished_trials(&options.out)? == plan.total();
-    let summary = if complete { Some(crate::summary::write_summary(&options.out)?) } else { None };
+    let summary = None;
     Ok(RunReport {
         sweep_trials: plan.total(),
         shard_trials,
