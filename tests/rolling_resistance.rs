@@ -16,7 +16,11 @@ fn travel(slope: f32, lever: f32, seconds: f32) -> f32 {
     let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.8, restitution: 0.0, rolling: lever });
     let tilt = Quat::from_rotation_x(slope);
     // a thick static slab as the slope, its top face through the origin
-    b.add_body(BodyDef::new("slope", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(1.0, 1.0, 0.05) }).with_material(m).at(tilt * Vec3::new(0.0, 0.0, -0.05), tilt));
+    b.add_body(
+        BodyDef::new("slope", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(1.0, 1.0, 0.05) })
+            .with_material(m)
+            .at(tilt * Vec3::new(0.0, 0.0, -0.05), tilt),
+    );
     let start = tilt * Vec3::new(0.0, 0.0, R);
     let ball = dynamic(&mut b, "ball", ShapeDef::Sphere { radius: R }, m, start, Quat::IDENTITY);
     let mut w = world(b);
@@ -34,7 +38,12 @@ fn a_ball_rests_on_a_slope_below_the_rolling_angle_and_rolls_above_it() {
     let below = travel(0.5 * critical, lever, 2.0);
     let above = travel(2.0 * critical, lever, 2.0);
     let free = travel(0.5 * critical, 0.0, 2.0);
-    println!("slope {:.2} deg: {below:.2e} m; {:.2} deg: {above:.3} m; no resistance at {:.2} deg: {free:.3} m", 0.5 * critical.to_degrees(), 2.0 * critical.to_degrees(), 0.5 * critical.to_degrees());
+    println!(
+        "slope {:.2} deg: {below:.2e} m; {:.2} deg: {above:.3} m; no resistance at {:.2} deg: {free:.3} m",
+        0.5 * critical.to_degrees(),
+        2.0 * critical.to_degrees(),
+        0.5 * critical.to_degrees()
+    );
     assert!(below < 2e-4, "below the rolling angle the ball crept {below} m");
     // beyond it: rolling under g sin(theta) less the resisting torque, (5/7) g (sin - b/r cos)
     let g_eff = 5.0 / 7.0 * G * ((2.0 * critical).sin() - lever / R * (2.0 * critical).cos());

@@ -266,8 +266,8 @@ fn random_sweep(seed: u64) -> String {
 /// files without panicking, and agree on which ones are bad.
 #[test]
 fn random_sweep_files_run_or_stop_with_one_error_line_and_never_panic() {
-    use runs::ProtocolRunner;
     use runs::sweep::{Sweep, TrialRunner};
+    use runs::ProtocolRunner;
     let (mut ran, mut refused) = (0, 0);
     for seed in 0..150u64 {
         let file_text = random_sweep(seed);

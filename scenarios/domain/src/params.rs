@@ -366,7 +366,8 @@ mod tests {
     #[test]
     fn the_model_key_ignores_protocol_and_strategy_settings() {
         let base = TrialParams::default().with(SettingValue::NObjects(6));
-        let other = base.clone().with(SettingValue::Counting(Counting::Height)).with(SettingValue::NoiseYaw(0.1)).with(SettingValue::Approach(Approach::Guarded));
+        let other =
+            base.clone().with(SettingValue::Counting(Counting::Height)).with(SettingValue::NoiseYaw(0.1)).with(SettingValue::Approach(Approach::Guarded));
         assert_eq!(base.model_key(), other.model_key());
         assert_ne!(base.model_key(), base.clone().with(SettingValue::Friction(0.3)).model_key());
         assert_ne!(base.model_key(), base.clone().with(SettingValue::BinDepth(0.3)).model_key());

@@ -527,7 +527,10 @@ fn robotiq_lifts_two_balls_in_a_row_only_with_the_pads_rolling_resistance() {
     let r = 0.0175;
     for yaw in [0.0, 0.3] {
         let (a, b) = robotiq_lifts_two_balls(None, yaw);
-        assert!(a > r + 0.09 && b > r + 0.09, "row {yaw} rad off the closing axis: with the pads' rolling resistance both balls rise 10 cm and stay: z {a} and {b}");
+        assert!(
+            a > r + 0.09 && b > r + 0.09,
+            "row {yaw} rad off the closing axis: with the pads' rolling resistance both balls rise 10 cm and stay: z {a} and {b}"
+        );
     }
     let (a, b) = robotiq_lifts_two_balls(Some(0.0), 0.0);
     assert!(a < r + 0.01 && b < r + 0.01, "point contacts let both roll out: z {a} and {b}");

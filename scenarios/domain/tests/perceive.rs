@@ -9,13 +9,13 @@ use std::time::Instant;
 use engine::{BodyDef, BodyKind, MaterialDef, Model, ModelBuilder, Quat, Settings, ShapeDef, State, Vec3, Workspace};
 use scenarios::camera::{DepthCamera, NO_HIT};
 use scenarios::objects::Catalogue;
+use scenarios::params::{SettingValue, TrialParams};
 use scenarios::protocols::TrialContext;
 use scenarios::rng::Rng;
 use scenarios::scenes::{BinDef, SceneSpec, SettledScene};
+use scenarios::strategies::ObservationKind;
 use scenarios::strategies::{perceive, segment, ObjectHint, Observation};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
-use scenarios::params::{SettingValue, TrialParams};
-use scenarios::strategies::ObservationKind;
 
 fn scene(object: &str, scenario: Scenario, seed: u64) -> SettledScene {
     SceneSpec::new(Catalogue::builtin().get(object).unwrap(), scenario, seed).build().unwrap()
@@ -253,6 +253,7 @@ fn trials_planned_from_depth_say_so_and_pick() {
     // poses stay the default, and say so
     let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, TrialParams::default()), &mut ws);
     assert_eq!(r.observation, ObservationKind::Poses);
-    let r = ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, TrialParams::of(&[SettingValue::Observation(ObservationKind::Poses)])), &mut ws);
+    let r =
+        ctx.run(&trial("robotiq_2f85", "cube_m_s", Scenario::Surface, 1, 0, TrialParams::of(&[SettingValue::Observation(ObservationKind::Poses)])), &mut ws);
     assert_eq!(r.observation, ObservationKind::Poses);
 }

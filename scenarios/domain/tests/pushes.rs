@@ -4,10 +4,10 @@
 
 use engine::Workspace;
 use glam::Vec2;
+use scenarios::params::{SettingValue, TrialParams};
 use scenarios::protocols::{observe_bin, opo_round, Counting, TrialContext, TrialModel, TrialWorld};
 use scenarios::rng::Rng;
 use scenarios::strategies::{envelope, ClusterDrag, Strategy};
-use scenarios::params::{SettingValue, TrialParams};
 use scenarios::trial::{scene_seed, CellKey, Protocol, Scenario, TrialSpec};
 
 /// two cubes on a 0.6 x 0.4 m floor

@@ -5,8 +5,8 @@
 pub mod error;
 pub mod output;
 mod protocol_runner;
-mod run;
 pub mod report;
+mod run;
 pub mod scene_file;
 pub mod summary;
 pub mod sweep;

@@ -2,10 +2,10 @@
 
 use engine::Workspace;
 
-use scenarios::protocols::TrialContext;
-use scenarios::hands::HandParams;
-use scenarios::strategies::envelope;
 use crate::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
+use scenarios::hands::HandParams;
+use scenarios::protocols::TrialContext;
+use scenarios::strategies::envelope;
 
 /// Runs trials through the OPO, APT and PTA protocols with the built-in strategies, or with
 /// a user's planner (`ProtocolRunner { context: TrialContext::new().with_planner(..) }`).

@@ -19,10 +19,10 @@ use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, U
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::ProjectionMask;
 
-use scenarios::metrics::{counts_status, CellAccumulator, CellMetrics, Moments, SopCalibration, TrialOutcome};
 use crate::output::{ColumnType, SummaryRow, TableWriter};
 use crate::sweep::dataset::{self, Manifest};
 use crate::sweep::{file_metadata, Cell, Plan, Shard, Sweep, SweepError, TRIAL_ID_STRIDE};
+use scenarios::metrics::{counts_status, CellAccumulator, CellMetrics, Moments, SopCalibration, TrialOutcome};
 use scenarios::trial::{Protocol, RoundFailure, StatusCounts, TrialStatus};
 
 /// Per-cell accumulator over the trials of the cell.

@@ -8,9 +8,9 @@ mod sweep_support;
 use std::path::Path;
 
 use engine::Workspace;
-use runs::ProtocolRunner;
-use scenarios::protocols::{TrialContext};
 use runs::sweep::{NoProgress, RunOptions, Shard, SkippedCell, Sweep, SweepError, TrialRunner};
+use runs::ProtocolRunner;
+use scenarios::protocols::TrialContext;
 use scenarios::trial::{TrialRecord, TrialSpec};
 use sweep_support::{assert_same, read_table, scratch};
 

@@ -217,8 +217,8 @@ fn the_tables_have_the_declared_columns_and_metadata() {
 /// give by hand (k the objects to move).
 #[test]
 fn the_summary_rows_are_the_metrics_of_the_records() {
-    use scenarios::metrics::{cell_metrics, SopCalibration};
     use runs::sweep::{TrialRunner, TRIAL_ID_STRIDE};
+    use scenarios::metrics::{cell_metrics, SopCalibration};
     use scenarios::trial::{Protocol, TrialRecord};
 
     let out = scratch("summary-metrics");

@@ -253,8 +253,14 @@ fn link_pose(from: Vec3, u: Vec3, a: Vec3, len: f32) -> (Vec3, Quat) {
 pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let g = &p.geometry;
     let d = &p.drive;
-    let link_material = builder.add_material(MaterialDef { name: format!("{name}/barrett_bh8/finger"), friction: p.material.pad_friction, restitution: 0.0, rolling: p.material.pad_rolling });
-    let palm_material = builder.add_material(MaterialDef { name: format!("{name}/barrett_bh8/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let link_material = builder.add_material(MaterialDef {
+        name: format!("{name}/barrett_bh8/finger"),
+        friction: p.material.pad_friction,
+        restitution: 0.0,
+        rolling: p.material.pad_rolling,
+    });
+    let palm_material =
+        builder.add_material(MaterialDef { name: format!("{name}/barrett_bh8/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
 
     // palm frame -> TCP frame: the TCP is tcp_depth in front of the palm face
     let face = Vec3::new(0.0, 0.0, p.tcp_depth());

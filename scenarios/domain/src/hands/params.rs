@@ -90,7 +90,9 @@ pub struct HandMaterialParams {
 
 impl HandMaterialParams {
     pub(super) fn validate(&self) -> Result<(), String> {
-        for (name, v) in [("material.pad_friction", self.pad_friction), ("material.pad_rolling", self.pad_rolling), ("material.palm_friction", self.palm_friction)] {
+        for (name, v) in
+            [("material.pad_friction", self.pad_friction), ("material.pad_rolling", self.pad_rolling), ("material.palm_friction", self.palm_friction)]
+        {
             non_negative(name, v)?;
         }
         Ok(())

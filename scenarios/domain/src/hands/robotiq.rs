@@ -142,8 +142,14 @@ pub(super) struct RobotiqLayout {
 
 pub(super) fn build(p: &RobotiqParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let g = &p.geometry;
-    let pad_material = builder.add_material(MaterialDef { name: format!("{name}/robotiq_2f85/pad"), friction: p.material.pad_friction, restitution: 0.0, rolling: p.material.pad_rolling });
-    let palm_material = builder.add_material(MaterialDef { name: format!("{name}/robotiq_2f85/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let pad_material = builder.add_material(MaterialDef {
+        name: format!("{name}/robotiq_2f85/pad"),
+        friction: p.material.pad_friction,
+        restitution: 0.0,
+        rolling: p.material.pad_rolling,
+    });
+    let palm_material =
+        builder.add_material(MaterialDef { name: format!("{name}/robotiq_2f85/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
 
     // palm: a box whose front face is palm_depth behind the TCP
     let half = Vec3::from_array(g.palm_half_extents);

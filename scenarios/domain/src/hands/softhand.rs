@@ -343,8 +343,14 @@ pub(super) struct SoftHandLayout {
 
 pub(super) fn build(p: &SoftHandParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let skeleton = p.skeleton();
-    let link_material = builder.add_material(MaterialDef { name: format!("{name}/softhand2/finger"), friction: p.material.pad_friction, restitution: 0.0, rolling: p.material.pad_rolling });
-    let palm_material = builder.add_material(MaterialDef { name: format!("{name}/softhand2/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let link_material = builder.add_material(MaterialDef {
+        name: format!("{name}/softhand2/finger"),
+        friction: p.material.pad_friction,
+        restitution: 0.0,
+        rolling: p.material.pad_rolling,
+    });
+    let palm_material =
+        builder.add_material(MaterialDef { name: format!("{name}/softhand2/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
 
     // palm frame -> TCP frame
     let shift = -p.tcp_in_palm();
@@ -385,7 +391,16 @@ pub(super) fn build(p: &SoftHandParams, builder: &mut ModelBuilder, at: &Placeme
         layout.stiffness.push(j.spring.stiffness);
         layout.max_effort.push(j.spring.max_effort);
     }
-    HandBodies::assemble(name, super::HandParams::SoftHand2(p.clone()), at, &palm, links, joints, vec![link_material, palm_material], Fingers::SoftHand(SoftHandFingers::new(p), p.clone(), layout))
+    HandBodies::assemble(
+        name,
+        super::HandParams::SoftHand2(p.clone()),
+        at,
+        &palm,
+        links,
+        joints,
+        vec![link_material, palm_material],
+        Fingers::SoftHand(SoftHandFingers::new(p), p.clone(), layout),
+    )
 }
 
 /// The hand's per-trial controller state: the two synergy values and where they are going.

@@ -499,4 +499,3 @@ fn choose_round(
     }
     fallback
 }
-

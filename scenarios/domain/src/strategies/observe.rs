@@ -43,7 +43,14 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
         let footprint = model.body_shape()[i].world_half_extents(Quat::from_rotation_z(-yaw) * rotation).truncate();
         seen.push(ObservedObject { position: position + jitter, rotation: Quat::from_rotation_z(error) * rotation, half_extents: half, yaw, footprint });
     }
-    Observation { objects: seen, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: super::ObservationKind::Poses, missed: Vec::new() }
+    Observation {
+        objects: seen,
+        floor_min: bin.inner_min(),
+        floor_max: bin.inner_max(),
+        rim: bin.wall_height,
+        kind: super::ObservationKind::Poses,
+        missed: Vec::new(),
+    }
 }
 
 /// The yaw of the body axis that lies flattest (a box on a face: one of its sides).

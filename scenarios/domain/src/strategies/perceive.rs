@@ -68,8 +68,8 @@ use glam::Vec2;
 use super::{Observation, ObservedObject};
 use crate::camera::{DepthCamera, DepthImage};
 use crate::objects::geometry::{bounds, natural_rest, support};
-use crate::scenes::BinDef;
 use crate::params::Word;
+use crate::scenes::BinDef;
 
 /// how far inside the bin's inner walls the height map ends [m]
 pub const WALL_MARGIN: f32 = 0.002;

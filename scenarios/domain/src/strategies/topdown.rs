@@ -296,7 +296,6 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     out
 }
 
-
 /// turns of a multi-object grasp's closing axis off the set's line [deg]: a few degrees keep
 /// the row between the pads and may take a finger off a neighbour's corner
 const MULTI_TURNS: [f32; 7] = [0.0, -8.0, 8.0, -16.0, 16.0, -24.0, 24.0];

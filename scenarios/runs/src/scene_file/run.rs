@@ -10,8 +10,8 @@ use engine::{Model, State, Status, Workspace};
 
 use super::error::SceneError;
 use super::scene::Scene;
-use scenarios::hands::HandController;
 use crate::output::{self, FrameRow, JointRow, TableWriter, TrajectoryRow};
+use scenarios::hands::HandController;
 
 /// trajectory samples are taken every this many steps unless told otherwise (50 Hz at 2 ms)
 pub const DEFAULT_EVERY: u32 = 10;

@@ -40,7 +40,9 @@ pub fn work_units(cell: &CellKey, params: &TrialParams) -> u64 {
     match cell.protocol {
         Protocol::Opo => 1,
         Protocol::Apt => cell.target.max(1) as u64,
-        Protocol::Pta => params.scene.n_objects.unwrap_or_else(|| default_n_objects(&cell.object, cell.scenario, cell.protocol, cell.target, &params.scene)).max(1) as u64,
+        Protocol::Pta => {
+            params.scene.n_objects.unwrap_or_else(|| default_n_objects(&cell.object, cell.scenario, cell.protocol, cell.target, &params.scene)).max(1) as u64
+        }
     }
 }
 

@@ -14,8 +14,8 @@ use toml::Spanned;
 
 use super::names;
 use super::settings::{self, Setting, SettingValue};
-use scenarios::params::TrialParams;
 use super::SweepError;
+use scenarios::params::TrialParams;
 use scenarios::rng::name_key;
 use scenarios::trial::{CellKey, Protocol, Scenario};
 

@@ -44,7 +44,8 @@ mod tests {
             // only APT targets above what one layer of a large object holds are skipped
             let catalogue = scenarios::objects::Catalogue::builtin();
             for s in &skipped {
-                let surface = scenarios::scenes::default_count(catalogue.get(&s.cell.object).unwrap(), Scenario::Surface, &scenarios::scenes::Layout::default());
+                let surface =
+                    scenarios::scenes::default_count(catalogue.get(&s.cell.object).unwrap(), Scenario::Surface, &scenarios::scenes::Layout::default());
                 assert!(s.cell.protocol == Protocol::Apt && s.cell.scenario == Scenario::Surface && s.cell.target > surface, "{name}: {s:?}");
             }
             match name {

@@ -12,8 +12,8 @@ use std::time::{Duration, Instant};
 
 use runs::sweep::{check_sweep, default_n_objects, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::hands::HandParams;
-use scenarios::strategies::{default_for, envelope};
 use scenarios::rng::Rng;
+use scenarios::strategies::{default_for, envelope};
 use scenarios::trial::{Protocol, RoundFailure, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 
 /// rounds after which APT and PTA give up with `round_limit`

@@ -13,10 +13,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use arrow_array::{Array, BooleanArray, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
 use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-use scenarios::rng::Rng;
-use scenarios::protocols::Counting;
-use scenarios::strategies::ObservationKind;
 use runs::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
+use scenarios::protocols::Counting;
+use scenarios::rng::Rng;
+use scenarios::strategies::ObservationKind;
 use scenarios::trial::{Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
 
 /// A small sweep: 2 hands x 2 objects x 2 scenarios x (OPO 1, 2, APT 1, 3, PTA) x 3 trials,

@@ -129,7 +129,14 @@ mod tests {
 
     /// a floor of 0.6 x 0.4 m
     fn wide(objects: Vec<ObservedObject>) -> Observation {
-        Observation { objects, floor_min: Vec2::new(-0.3, -0.2), floor_max: Vec2::new(0.3, 0.2), rim: 0.1, kind: crate::strategies::ObservationKind::Poses, missed: vec![] }
+        Observation {
+            objects,
+            floor_min: Vec2::new(-0.3, -0.2),
+            floor_max: Vec2::new(0.3, 0.2),
+            rim: 0.1,
+            kind: crate::strategies::ObservationKind::Poses,
+            missed: vec![],
+        }
     }
 
     #[test]
