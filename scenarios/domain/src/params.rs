@@ -62,6 +62,11 @@ impl TrialParams {
         [bits(o.friction), bits(o.density), bits(o.restitution), s.n_objects.map(u64::from), bits(s.bin_width), bits(s.bin_depth), bits(s.bin_wall_height)]
     }
 
+    /// whether no setting is set (a sweep without `[overrides]`)
+    pub fn is_default(&self) -> bool {
+        *self == TrialParams::default()
+    }
+
     pub fn counting(&self) -> Counting {
         self.counting.unwrap_or_default()
     }

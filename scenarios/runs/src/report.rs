@@ -92,7 +92,7 @@ pub fn warnings(summary: &Summary) -> Vec<String> {
             .map(|st| format!("{} {st}", c.statuses.get(st)))
             .collect();
         let mut cell = c.cell.key_text();
-        if !c.cell.params.values().is_empty() {
+        if !c.cell.params.is_default() {
             cell = format!("{cell} ({})", c.cell.settings_text());
         }
         out.push(format!(

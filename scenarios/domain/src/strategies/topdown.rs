@@ -175,12 +175,6 @@ pub(super) struct Candidate {
 /// (along the closing axis, across it) [m].
 /// Also gives the set's span along the closing axis [m].
 fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> (Candidate, f32) {
-    grasp_of_at(obs, hand, set, p, yaw, shift, clearance, 0.0)
-}
-
-/// `grasp_of` with the TCP `rise` above `grasp_height` [m].
-#[allow(clippy::too_many_arguments)]
-fn grasp_of_at(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32, rise: f32) -> (Candidate, f32) {
     let centre2 = centroid(set);
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let (lo, hi) = extent(set, centre2, axis);
@@ -198,7 +192,7 @@ fn grasp_of_at(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], 
     centre2 -= axis * (off_axis - off_axis.clamp(-slack, slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
-    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand) + rise);
+    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand));
     let predicted = swept(obs, hand, position, yaw, opening);
     let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
     let landing = landing_depth(obs, hand, position, yaw, opening);
@@ -285,11 +279,9 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     for turn in both_ways(hand, &MULTI_TURNS) {
         for clearance in MULTI_CLEARANCES {
             for across in MULTI_SHIFTS_ACROSS {
-                for rise in MULTI_RISES {
-                    let (c, span) = grasp_of_at(obs, hand, set, p, base + turn.to_radians(), Vec2::new(0.0, across), clearance, rise);
-                    let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
-                    out.push((c, span + across.abs() + (CLEARANCE - clearance) + rise + 0.0002 * turned));
-                }
+                let (c, span) = grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::new(0.0, across), clearance);
+                let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
+                out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned));
             }
         }
     }
@@ -301,8 +293,6 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
 const MULTI_TURNS: [f32; 7] = [0.0, -8.0, 8.0, -16.0, 16.0, -24.0, 24.0];
 /// clearances each side of the row [m], as for single picks
 const MULTI_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
-/// how much higher than `grasp_height` a multi-object grasp may hold its row [m]
-const MULTI_RISES: [f32; 1] = [0.0];
 /// shifts of the grasp centre across the closing axis [m]
 const MULTI_SHIFTS_ACROSS: [f32; 3] = [0.0, -0.006, 0.006];
 

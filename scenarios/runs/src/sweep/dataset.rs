@@ -329,7 +329,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
 
 /// How the manifest names a skipped cell: its key, and its variant when the sweep has several.
 pub fn skipped_key_text(cell: &super::file::Cell) -> String {
-    if cell.params.values().is_empty() {
+    if cell.params.is_default() {
         key_text(&cell.key)
     } else {
         format!("{} variant {}", key_text(&cell.key), cell.variant)
