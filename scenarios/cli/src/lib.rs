@@ -33,7 +33,7 @@ struct Cli {
 enum Command {
     /// Run a sweep (a TOML file or a preset; with no arguments the `quick` preset into results/)
     Run(RunArgs),
-    /// Summarise a results directory: print the metrics, write DIR/summary.parquet and DIR/report.md
+    /// Summarise a results directory: print the metrics, write DIR/summary.parquet, DIR/report.md, DIR/report.html and the plots in DIR/plots/
     Report(ReportArgs),
     /// List what a sweep can name
     List(ListArgs),
@@ -390,7 +390,8 @@ impl Progress for Bar {
 fn report(args: ReportArgs) -> Result<u8, SweepError> {
     let text = runs::report::report(&args.dir)?;
     print!("{text}");
-    eprintln!("wrote {}/summary.parquet and {}/report.md", args.dir.display(), args.dir.display());
+    let dir = args.dir.display();
+    eprintln!("wrote {dir}/summary.parquet, {dir}/report.md, {dir}/report.html (open it in a browser) and the plots in {dir}/plots/");
     Ok(0)
 }
 

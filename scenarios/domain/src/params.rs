@@ -251,8 +251,8 @@ impl SettingValue {
         }
     }
 
-    /// The value as the user wrote it: `0.3`, `30`, `height`.
-    pub fn text(self) -> String {
+    /// The value as a number, for the numeric settings (word settings have none).
+    pub fn number(self) -> Option<f64> {
         match self {
             SettingValue::Friction(x)
             | SettingValue::Density(x)
@@ -262,12 +262,21 @@ impl SettingValue {
             | SettingValue::PaperSpread(x)
             | SettingValue::BinWidth(x)
             | SettingValue::BinDepth(x)
-            | SettingValue::BinWallHeight(x) => x.to_string(),
-            SettingValue::NObjects(n) | SettingValue::RoundLimit(n) => n.to_string(),
+            | SettingValue::BinWallHeight(x) => Some(x),
+            SettingValue::NObjects(n) | SettingValue::RoundLimit(n) => Some(n as f64),
+            SettingValue::Counting(_) | SettingValue::Observation(_) | SettingValue::Strategy(_) | SettingValue::Approach(_) => None,
+        }
+    }
+
+    /// The value as the user wrote it: `0.3`, `30`, `height` (a whole number prints without
+    /// a fraction, as f64's `Display` does).
+    pub fn text(self) -> String {
+        match self {
             SettingValue::Counting(w) => w.name().to_string(),
             SettingValue::Observation(w) => w.name().to_string(),
             SettingValue::Strategy(w) => w.name().to_string(),
             SettingValue::Approach(w) => w.name().to_string(),
+            numeric => numeric.number().map(|x| x.to_string()).unwrap_or_default(),
         }
     }
 }

@@ -46,6 +46,9 @@ pub const MANIFEST: &str = "manifest.toml";
 pub const SWEEP_FILE: &str = "sweep.toml";
 pub const SUMMARY_FILE: &str = "summary.parquet";
 pub const REPORT_FILE: &str = "report.md";
+pub const HTML_FILE: &str = "report.html";
+/// the report's SVG plots, one file per figure
+pub const PLOTS_DIR: &str = "plots";
 /// the two partitioned tables
 pub const TABLES: [&str; 2] = ["trials", "rounds"];
 
@@ -352,9 +355,22 @@ pub fn skipped_entries(plan: &Plan) -> Vec<SkippedEntry> {
 
 /// Removes the summary and report, which a re-run shard makes stale.
 fn remove_summary(dir: &Path) -> Result<(), SweepError> {
-    for f in [SUMMARY_FILE, REPORT_FILE] {
+    for f in [SUMMARY_FILE, REPORT_FILE, HTML_FILE] {
         let p = dir.join(f);
         if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
+        }
+    }
+    remove_plots(dir)
+}
+
+/// Removes the SVG files of `DIR/plots/` (a report writes them anew; other files stay).
+pub fn remove_plots(dir: &Path) -> Result<(), SweepError> {
+    let plots = dir.join(PLOTS_DIR);
+    let Ok(entries) = std::fs::read_dir(&plots) else { return Ok(()) };
+    for entry in entries {
+        let p = entry.map_err(|e| io(&plots, e))?.path();
+        if p.extension().is_some_and(|e| e == "svg") {
             std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
         }
     }
@@ -369,13 +385,13 @@ fn remove_outputs(dir: &Path) -> Result<(), SweepError> {
             std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
         }
     }
-    for f in [MANIFEST, SWEEP_FILE, SUMMARY_FILE, REPORT_FILE] {
+    for f in [MANIFEST, SWEEP_FILE, SUMMARY_FILE, REPORT_FILE, HTML_FILE] {
         let p = dir.join(f);
         if p.exists() {
             std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
         }
     }
-    Ok(())
+    remove_plots(dir)
 }
 
 fn io(path: &Path, e: impl std::fmt::Display) -> SweepError {

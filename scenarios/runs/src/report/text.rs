@@ -1,13 +1,11 @@
-//! `mog report`'s printed tables and `report.md`, from a results directory's summary
-//! (`crate::summary`): a table per protocol, the warnings about cells whose trials were left
-//! out of the metrics, and why rounds missed.
+//! `mog report`'s printed tables and `report.md`: a table per protocol, the warnings about
+//! cells whose trials were left out of the metrics, why rounds missed, and links to the plots.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::summary::{summarise, write_summary_table, CellSummary, Summary};
-use crate::sweep::dataset;
-use crate::sweep::SweepError;
+use super::figures::ScenarioFigures;
+use crate::summary::{CellSummary, Summary};
 use scenarios::metrics::Estimate;
 use scenarios::trial::{Protocol, RoundFailure, TrialStatus};
 
@@ -172,11 +170,20 @@ pub fn failure_table(summary: &Summary) -> String {
     s
 }
 
-/// `mog report DIR`: summarise, write `summary.parquet` and `report.md`, give the report text.
-pub fn report(dir: &Path) -> Result<String, SweepError> {
-    let summary = summarise(dir)?;
-    write_summary_table(dir, &summary)?;
-    let text = markdown(&summary, dir);
-    dataset::write_atomic(&dir.join(dataset::REPORT_FILE), text.as_bytes())?;
-    Ok(text)
+/// `report.md`'s links to the plots under `plots/`, a list per scenario.
+pub fn plot_links(scenarios: &[ScenarioFigures]) -> String {
+    if scenarios.iter().all(|s| s.figures.is_empty()) {
+        return String::new();
+    }
+    let mut s = String::from("### Plots\n\nAll of them, with the status counts, in `report.html`.\n");
+    for sc in scenarios {
+        let _ = writeln!(s, "\n#### {}\n", sc.scenario.name());
+        for f in &sc.figures {
+            let _ = writeln!(s, "![{}](plots/{}.svg)", f.title, f.name);
+        }
+        for (why, cells) in super::figures::missing_by_reason(&sc.missing) {
+            let _ = writeln!(s, "\nNothing to plot ({why}): {}.", cells.join(", "));
+        }
+    }
+    s
 }
