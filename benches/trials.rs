@@ -1,15 +1,25 @@
-//! Trial throughput of the protocols (issue 4): trials per second of OPO, APT and PTA cells of
-//! each hand on `cube_m_s`, on one thread and on all cores, and where the wall time goes
-//! (setting up: settling a scene the first time it is met and building the model; then the
-//! protocol phases).
+//! Trial throughput of the protocols (issues 4 and 17).
 //!
-//! `cargo bench --bench trials -- [--trials N] [--hands LIST]`. Figures are printed, never
-//! asserted.
+//! `cargo bench --bench trials -- [--trials N] [--hands LIST]`: for each hand, an OPO p = 2
+//! cell (pile; surface for `softhand2`, whose baseline is for surfaces), an APT 5 and a PTA
+//! cell of 6 objects (surfaces) on `cube_m_s`: trials per second and simulated seconds per
+//! wall second on one thread and on every core, and where the one-thread wall time went
+//! (setup: settling a scene the first time it is met and building the model; the hand
+//! controller; the engine's stages; observing; planning).
+//!
+//! `cargo bench --bench trials -- --project-paper [--sample-trials N] [--slice K]`: the `paper`
+//! preset's projected time on this machine from a sample of its cells (every hand, scenario,
+//! protocol and target, one medium object per shape standing for its three sizes), and, with
+//! `--slice K`, a real run of the preset's shard 0/K beside that slice's projection.
+//!
+//! Figures are printed, never asserted.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use engine::Workspace;
 use rayon::prelude::*;
+use runs::sweep::{presets, NoProgress, Plan, RunOptions, Shard, TrialRunner};
 use scenarios::hands::HandParams;
 use scenarios::params::{SettingValue, TrialParams};
 use scenarios::protocols::{Phase, PhaseTimes, TrialContext};
@@ -31,6 +41,12 @@ fn specs(hand: &str, protocol: Protocol, scenario: Scenario, target: u32, trials
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
+    if args.iter().any(|a| a == "--project-paper") {
+        let sample_trials = value("--sample-trials").and_then(|v| v.parse().ok()).unwrap_or(1);
+        let slice = value("--slice").and_then(|v| v.parse().ok()).unwrap_or(0);
+        project_paper(sample_trials, slice);
+        return;
+    }
     let trials: u32 = value("--trials").and_then(|v| v.parse().ok()).unwrap_or(8);
     let hands: Vec<String> = value("--hands")
         .map(|v| v.split(',').map(String::from).collect())
@@ -38,16 +54,17 @@ fn main() {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     println!("trials benchmark: cube_m_s, {trials} trials per cell, threads 1 and {cores}; wall-time split of the 1-thread run");
     println!(
-        "{:<13} {:<14} {:>7} {:>9} {:>9} {:>8} | {:>6} {:>8} {:>6} {:>6} {:>6} {:>8}",
-        "hand", "cell", "sim s", "trials/s", "trials/s", "scaling", "setup", "approach", "grasp", "lift", "hold", "transfer"
+        "{:<13} {:<15} {:>6} {:>7} {:>7} {:>7} {:>7} | {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "hand", "cell", "sim s", "trial/s", "trial/s", "sim/s", "sim/s", "setup", "ctrl", "coll", "prep", "solve", "fin", "obs", "plan", "other"
     );
-    println!("{:<13} {:<14} {:>7} {:>9} {:>9} {:>8} |", "", "", "/trial", "1 thread", "all", "");
+    println!("{:<13} {:<15} {:>6} {:>7} {:>7} {:>7} {:>7} |", "", "", "/trial", "1 thr", "all", "1 thr", "/core");
     let (none, few) = (TrialParams::default(), TrialParams::of(&[SettingValue::NObjects(6)]));
     let cells: [(&str, Protocol, Scenario, u32, &TrialParams); 3] = [
         ("opo p=2 pile", Protocol::Opo, Scenario::Pile, 2, &none),
         ("apt 5 surface", Protocol::Apt, Scenario::Surface, 5, &none),
         ("pta surface n6", Protocol::Pta, Scenario::Surface, 0, &few),
     ];
+    let mut phase_lines = Vec::new();
     for hand in &hands {
         if let Err(e) = HandParams::builtin(hand) {
             println!("{hand:<13} skipped: {e}");
@@ -60,44 +77,163 @@ fn main() {
             // one thread, fresh caches: settling counts, as in a sweep's first pass
             let ctx = TrialContext::new();
             let mut ws = Workspace::new();
-            let probe = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| ctx.run_profiled(&list[0], &mut Workspace::new())));
-            if probe.is_err() {
-                println!("{hand:<13} {label:<14} skipped: the trial panicked (model not finished?)");
-                continue;
-            }
-            let ctx = TrialContext::new();
+            ws.timing = true;
             let start = Instant::now();
             let mut total = PhaseTimes::default();
             let mut sim = 0.0;
             for s in &list {
                 let (r, p) = ctx.run_profiled(s, &mut ws);
                 sim += r.sim_steps as f64 * 0.002;
-                total.settle += p.settle;
-                for k in 0..5 {
-                    total.phases[k] += p.phases[k];
-                }
+                add(&mut total, &p);
             }
-            let one = list.len() as f64 / start.elapsed().as_secs_f64();
-            // all cores, fresh caches
+            let wall_one = start.elapsed().as_secs_f64();
+            // all cores, fresh caches, no stage timing
             let ctx = TrialContext::new();
             let start = Instant::now();
             let _: Vec<_> = list.par_iter().map_init(Workspace::new, |ws, s| ctx.run(s, ws)).collect();
-            let all = list.len() as f64 / start.elapsed().as_secs_f64();
-            let sum = total.settle + total.phases.iter().sum::<f64>();
-            let pct = |x: f64| 100.0 * x / sum;
+            let wall_all = start.elapsed().as_secs_f64();
+            let n = list.len() as f64;
+            // counting the objects in the hand, moving the arm, the protocol's own bookkeeping
+            let other = wall_one - total.settle - total.controller - total.physics.iter().sum::<f64>() - total.observe - total.plan;
+            let pct = |x: f64| 100.0 * x / wall_one;
             println!(
-                "{hand:<13} {label:<14} {:>7.1} {:>9.2} {:>9.2} {:>7.2}x | {:>5.1}% {:>7.1}% {:>5.1}% {:>5.1}% {:>5.1}% {:>7.1}%",
-                sim / list.len() as f64,
-                one,
-                all,
-                all / one,
+                "{hand:<13} {label:<15} {:>6.1} {:>7.2} {:>7.2} {:>7.1} {:>7.1} | {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}%",
+                sim / n,
+                n / wall_one,
+                n / wall_all,
+                sim / wall_one,
+                sim / wall_all / cores as f64,
                 pct(total.settle),
-                pct(total.phases[Phase::Approach as usize]),
-                pct(total.phases[Phase::Grasp as usize]),
-                pct(total.phases[Phase::Lift as usize]),
-                pct(total.phases[Phase::Hold as usize]),
-                pct(total.phases[Phase::Transfer as usize])
+                pct(total.controller),
+                pct(total.physics[0]),
+                pct(total.physics[1]),
+                pct(total.physics[2]),
+                pct(total.physics[3]),
+                pct(total.observe),
+                pct(total.plan),
+                pct(other),
             );
+            let phase = |p: Phase| pct(total.phases[p as usize]);
+            phase_lines.push(format!(
+                "{hand:<13} {label:<15} approach {:>4.0}%  grasp {:>4.0}%  lift {:>4.0}%  hold {:>4.0}%  transfer {:>4.0}%",
+                phase(Phase::Approach),
+                phase(Phase::Grasp),
+                phase(Phase::Lift),
+                phase(Phase::Hold),
+                phase(Phase::Transfer)
+            ));
         }
     }
+    println!("\nstepping by protocol phase (share of the 1-thread wall time):");
+    for l in phase_lines {
+        println!("{l}");
+    }
+}
+
+fn add(total: &mut PhaseTimes, p: &PhaseTimes) {
+    total.settle += p.settle;
+    for k in 0..5 {
+        total.phases[k] += p.phases[k];
+    }
+    for k in 0..4 {
+        total.physics[k] += p.physics[k];
+    }
+    total.controller += p.controller;
+    total.observe += p.observe;
+    total.plan += p.plan;
+}
+
+/// The sample's stand-in for an object: its shape family (`cube_l_s` -> `cube`).
+fn family(object: &str) -> &str {
+    object.split('_').next().unwrap_or(object)
+}
+
+/// A cell's cost group: hand, scenario, protocol, target and shape family.
+fn group(key: &CellKey) -> (String, &'static str, &'static str, u32, String) {
+    (key.hand.clone(), key.scenario.name(), key.protocol.name(), key.target, family(&key.object).to_string())
+}
+
+fn project_paper(sample_trials: u32, slice: u64) {
+    let sweep = presets::preset("paper").expect("the paper preset reads");
+    let runner = runs::ProtocolRunner::new();
+    let skipped = runner.validate(&sweep).expect("the paper preset validates");
+    let plan = Plan::new(&sweep, &skipped);
+    let threads = rayon::current_num_threads();
+    let sample_trials = sample_trials.clamp(1, plan.trials);
+    // the sample: every cell of the medium objects that runs, its first trials
+    let sample: Vec<u64> = plan
+        .cells
+        .iter()
+        .enumerate()
+        .filter(|(i, c)| plan.skipped[*i].is_none() && c.key.object.contains("_m_"))
+        .flat_map(|(i, _)| (0..sample_trials as u64).map(move |t| i as u64 * plan.trials as u64 + t))
+        .collect();
+    println!(
+        "paper preset: {} trials in {} cells ({} skipped cells); sampling {} trials ({sample_trials} per medium-object cell) on {threads} threads",
+        plan.total(),
+        plan.cells.len(),
+        plan.skipped.iter().filter(|s| s.is_some()).count(),
+        sample.len()
+    );
+    let ctx = TrialContext::new();
+    let start = Instant::now();
+    let walls: Vec<(u64, f64, u64)> = sample
+        .par_iter()
+        .map_init(Workspace::new, |ws, &index| {
+            let r = ctx.run(&plan.spec(index), ws);
+            (index, r.wall_seconds, r.sim_steps)
+        })
+        .collect();
+    let sample_wall = start.elapsed().as_secs_f64();
+    let mut by_group: BTreeMap<_, (f64, u32)> = BTreeMap::new();
+    for &(index, wall, _) in &walls {
+        let e = by_group.entry(group(&plan.cells[(index / plan.trials as u64) as usize].key)).or_default();
+        e.0 += wall;
+        e.1 += 1;
+    }
+    let mean = |key: &CellKey| by_group.get(&group(key)).map(|(w, n)| w / *n as f64);
+    let sim_seconds: f64 = walls.iter().map(|w| w.2 as f64 * 0.002).sum();
+    let cpu: f64 = walls.iter().map(|w| w.1).sum();
+    println!("sample: {:.0} s wall, {cpu:.0} trial-seconds, {:.1} simulated seconds per trial-second", sample_wall, sim_seconds / cpu);
+
+    // the projection: each cell that runs costs its group's mean trial time, per trial
+    let mut per_protocol: BTreeMap<&str, (f64, u64)> = BTreeMap::new();
+    for (i, c) in plan.cells.iter().enumerate() {
+        if plan.skipped[i].is_some() {
+            continue;
+        }
+        let e = per_protocol.entry(c.key.protocol.name()).or_default();
+        e.0 += mean(&c.key).unwrap_or(0.0) * plan.trials as f64;
+        e.1 += plan.trials as u64;
+    }
+    let total: f64 = per_protocol.values().map(|v| v.0).sum();
+    println!("projected, trial-seconds (each measured with {threads} threads busy) and wall on {threads} threads:");
+    for (protocol, (seconds, n)) in &per_protocol {
+        println!("  {protocol:<4} {n:>6} trials  {:>9.0} trial-s  {:>6.2} s/trial  {:>6.2} h", seconds, seconds / *n as f64, seconds / threads as f64 / 3600.0);
+    }
+    println!(
+        "  all  {:>6} trials  {total:>9.0} trial-s  {:>6.2} h on {threads} threads",
+        per_protocol.values().map(|v| v.1).sum::<u64>(),
+        total / threads as f64 / 3600.0
+    );
+
+    if slice == 0 {
+        return;
+    }
+    // a real slice: shard 0/K of the preset, through the sweep runner, against its projection
+    let shard = Shard { k: 0, n: slice as u32 };
+    let projected: f64 =
+        (0..plan.total()).filter(|i| shard.contains(*i) && plan.skip_reason(*i).is_none()).map(|i| mean(&plan.spec(i).cell).unwrap_or(0.0)).sum::<f64>()
+            / threads as f64;
+    let out = std::env::temp_dir().join(format!("mogbench-paper-slice-{}", std::process::id()));
+    let options = RunOptions { shard, force: true, ..RunOptions::new(&out) };
+    let report = runs::run_sweep(&sweep, &runner, &options, &mut NoProgress).expect("the slice runs");
+    let measured = report.wall.as_secs_f64();
+    println!(
+        "slice shard 0/{slice}: {} trials, measured {measured:.0} s wall on {threads} threads, projected {projected:.0} s (measured / projected {:.2}); projected for the whole preset from the slice: {:.2} h",
+        report.ran,
+        measured / projected,
+        total / threads as f64 / 3600.0 * measured / projected
+    );
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -14,7 +14,7 @@ mod world;
 
 pub use count::{held, Counting};
 pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
-pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
+pub use world::{home_pose, timed, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -275,6 +275,7 @@ impl TrialContext {
         let setup_wall = clock.elapsed().as_secs_f64();
         record.n_objects = scene.spec.n_objects;
         let env = envelope(&hand);
+        let physics_before = ws.times();
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
         world.guarded = settings.approach == Approach::Guarded;
         let mut rng = Rng::new(spec.seed);
@@ -320,6 +321,14 @@ impl TrialContext {
         record.wall_seconds = clock.elapsed().as_secs_f64();
         let mut profile = world.profile;
         profile.settle = setup_wall;
+        let physics = world.ws.times();
+        profile.physics = [
+            physics.collide - physics_before.collide,
+            physics.prepare - physics_before.prepare,
+            physics.solve - physics_before.solve,
+            physics.finish - physics_before.finish,
+        ];
+        (profile.observe, profile.plan) = (world.observe_wall.get(), world.plan_wall.get());
         (record, profile)
     }
 }
@@ -331,6 +340,10 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
 /// What the robot sees over the source (or target) bin before a round, as `settings` say
 /// (pose estimates with their noise, or the depth camera).
 pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
+    timed(&world.observe_wall, || look(world, from_target, settings, rng))
+}
+
+fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
     let layout = &world.shared.layout;
     let bin = if from_target { &layout.target } else { &layout.source };
     let first = world.objects().first();
@@ -359,7 +372,8 @@ fn plan_round(
     settings: &TrialSettings,
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
-    strategy.plan(&observe_bin(world, false, settings, rng), env, p)
+    let observation = observe_bin(world, false, settings, rng);
+    timed(&world.plan_wall, || strategy.plan(&observation, env, p))
 }
 
 fn run_opo(
@@ -433,8 +447,10 @@ fn run_transfers(
             return Ok(TrialStatus::Infeasible);
         };
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
-        let mut relook =
-            |world: &TrialWorld, rng: &mut Rng| settings.strategy_for(env, p).plan(&observe_round(world, returning, &missed, settings, rng), env, p);
+        let mut relook = |world: &TrialWorld, rng: &mut Rng| {
+            let observation = observe_round(world, returning, &missed, settings, rng);
+            timed(&world.plan_wall, || settings.strategy_for(env, p).plan(&observation, env, p))
+        };
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
         // round's transfer)
@@ -490,7 +506,7 @@ fn choose_round(
     let observation = observe_round(world, from_target, missed, settings, rng);
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
-        let plan = settings.strategy_for(env, p).plan(&observation, env, p);
+        let plan = timed(&world.plan_wall, || settings.strategy_for(env, p).plan(&observation, env, p));
         match plan {
             Some(plan) if plan.feasible || !plan.pushes.is_empty() => return Some((p, plan)),
             Some(plan) if p == 1 => fallback = Some((1, plan)),

@@ -3,7 +3,9 @@
 //! (hand, object, scenario, count, parameters) and shared by every trial of it; a trial starts
 //! from the settled scene of its scene seed, restored into a fresh state.
 
+use std::cell::Cell;
 use std::sync::Arc;
+use std::time::Instant;
 
 use engine::{BodyId, Model, ModelBuilder, Quat, State, Vec3, Workspace};
 
@@ -74,11 +76,30 @@ impl Phase {
     }
 }
 
-/// Wall time spent stepping in each phase [s], and the scene's settling when it was not cached.
+/// Where a trial's wall time went [s] (`TrialContext::run_profiled`).
 #[derive(Copy, Clone, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
+    /// setting up: the scene's settling when it was not cached, and the model's build
     pub settle: f64,
+    /// stepping, per protocol phase (`Phase` order): the controller and the physics below
     pub phases: [f64; 5],
+    /// of the stepping: the hand controller's commands before each step
+    pub controller: f64,
+    /// of the stepping: the engine's stages (collide, prepare, solve, finish); measured only
+    /// on a `Workspace` with `timing` on, zero otherwise
+    pub physics: [f64; 4],
+    /// outside the stepping: the observations (poses with noise, or the depth camera and
+    /// perception) and the strategies' planning
+    pub observe: f64,
+    pub plan: f64,
+}
+
+/// Adds the wall time of `f` to `total`.
+pub fn timed<T>(total: &Cell<f64>, f: impl FnOnce() -> T) -> T {
+    let clock = Instant::now();
+    let out = f();
+    total.set(total.get() + clock.elapsed().as_secs_f64());
+    out
 }
 
 /// Why a protocol stopped early.
@@ -104,6 +125,9 @@ pub struct TrialWorld<'a> {
     /// the phase the protocol is in, and the wall time spent per phase
     pub phase: Phase,
     pub profile: PhaseTimes,
+    /// wall time of the observations and of planning, which read the world without changing it
+    pub observe_wall: Cell<f64>,
+    pub plan_wall: Cell<f64>,
     /// the descent to a grasp stops once the objects push the hand up with the arm's
     /// `guard_force`; otherwise it goes to the planned depth (`approach` setting)
     pub guarded: bool,
@@ -128,6 +152,8 @@ impl<'a> TrialWorld<'a> {
             time_limit,
             phase: Phase::Approach,
             profile: PhaseTimes::default(),
+            observe_wall: Cell::new(0.0),
+            plan_wall: Cell::new(0.0),
             guarded: false,
             touched: None,
             last,
@@ -144,9 +170,10 @@ impl<'a> TrialWorld<'a> {
 
     /// One step: the hand's commands, then physics.
     pub fn step(&mut self) -> Result<HandStatus, Interrupt> {
-        let clock = std::time::Instant::now();
+        let clock = Instant::now();
         let model = &self.shared.model;
         self.last = self.hand.before_step(model, &mut self.state);
+        self.profile.controller += clock.elapsed().as_secs_f64();
         engine::step(model, &mut self.state, self.ws);
         self.steps += 1;
         if let Some(touched) = self.touched.as_mut() {
