@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use engine::Workspace;
 use rayon::prelude::*;
-use runs::sweep::{presets, NoProgress, Plan, RunOptions, Shard, TrialRunner};
+use runs::sweep::{eta, presets, NoProgress, Plan, RunOptions, Shard, TrialRunner};
 use scenarios::hands::HandParams;
 use scenarios::params::{SettingValue, TrialParams};
 use scenarios::protocols::{Phase, PhaseTimes, TrialContext};
@@ -195,6 +195,18 @@ fn project_paper(sample_trials: u32, slice: u64) {
     let sim_seconds: f64 = walls.iter().map(|w| w.2 as f64 * 0.002).sum();
     let cpu: f64 = walls.iter().map(|w| w.1).sum();
     println!("sample: {:.0} s wall, {cpu:.0} trial-seconds, {:.1} simulated seconds per trial-second", sample_wall, sim_seconds / cpu);
+    // the ETA's priors: seconds per unit of work of each protocol, hand and scenario
+    let mut per_unit: BTreeMap<(Protocol, String, Scenario), (f64, u64)> = BTreeMap::new();
+    for &(index, wall, _) in &walls {
+        let cell = &plan.cells[(index / plan.trials as u64) as usize];
+        let e = per_unit.entry((cell.key.protocol, cell.key.hand.clone(), cell.key.scenario)).or_default();
+        e.0 += wall;
+        e.1 += eta::work_units(&cell.key, &cell.params);
+    }
+    println!("seconds per unit of work (the priors of runs::sweep::eta), per protocol, hand and scenario:");
+    for ((protocol, hand, scenario), (wall, units)) in &per_unit {
+        println!("    (Protocol::{protocol:?}, \"{hand}\", Scenario::{scenario:?}, {:.4}),", wall / *units as f64);
+    }
 
     // the projection: each cell that runs costs its group's mean trial time, per trial
     let mut per_protocol: BTreeMap<&str, (f64, u64)> = BTreeMap::new();

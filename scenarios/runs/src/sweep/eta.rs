@@ -1,38 +1,76 @@
 //! The time left of a running sweep.
 //!
 //! Trials differ in length by orders of magnitude: an OPO trial is one grasp, an APT or PTA
-//! trial picks and transfers every object it has to move, a round or more each. Cells run in
-//! sorted order, so in the `quick` preset the OPO trials come first; an ETA from the overall
-//! rate (trials left / trials per second so far) is far too optimistic until the slow trials
-//! start to finish.
+//! trial picks and transfers every object it has to move, a round or more each, and a hand
+//! with a larger joint tree costs more per simulated second. Cells run in sorted order, so
+//! the OPO trials come first: in the `paper` preset they are half the trials and 2% of the
+//! time, and an estimate from the rate so far would promise hours for a day and a half.
 //!
-//! So the estimate counts work in units: one per OPO trial, k per APT or PTA trial (k the
-//! objects to move: N_target, or the objects in the scene). Per protocol it keeps the wall
-//! seconds per unit of the trials this run has finished, and the time left is
+//! So the estimate counts work in units, one per OPO trial and k per APT or PTA trial (k the
+//! objects to move: N_target, or the objects in the scene), in groups of one protocol, hand
+//! and scenario. A group's seconds per unit are, in order of preference:
+//! 1. its own, from the trials of it this run has finished;
+//! 2. its prior (`PRIORS`: measured on the development machine by
+//!    `cargo bench --bench trials -- --project-paper`) times this machine's scale: the
+//!    seconds the finished trials took over what the priors say they would have;
+//! 3. (a hand or group without a prior) the largest of the groups measured so far.
 //!
-//!   sum over protocols (units left x seconds per unit) / worker threads.
-//!
-//! A protocol none of whose trials has finished yet borrows the largest seconds per unit of
-//! those that have (a pick-and-transfer round takes at least as long as a grasp). A trial's
-//! wall time is measured while the other workers run, so dividing by the thread count does
-//! not count the contention twice. Skipped trials take no time and are left out; so are
-//! trials an earlier run finished (`--resume`). Trials in flight count as left in full, so the
-//! estimate errs on the long side by at most one trial per thread.
+//! The time left is the sum over groups of units left x seconds per unit, over the worker
+//! threads. A trial's wall time is measured while the other workers run, so dividing by the
+//! thread count does not count the contention twice. Skipped trials take no time and are
+//! left out; so are trials an earlier run finished (`--resume`). Trials in flight count as
+//! left in full, so the estimate errs on the long side by at most one trial per thread.
+
+use std::collections::BTreeMap;
 
 use super::plan::Plan;
 use super::runner::default_n_objects;
 use scenarios::params::TrialParams;
-use scenarios::trial::{CellKey, Protocol, TrialRecord, TrialStatus};
+use scenarios::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialStatus};
+
+/// Seconds per unit of work of the built-in hands' baseline cells, per protocol and
+/// scenario, averaged over the `paper` preset's shapes and targets (`cargo bench --bench
+/// trials -- --project-paper`, 2026-12-16, 2 threads busy, commit dd01331). Only their
+/// ratios matter: the running estimate scales them to the machine it runs on.
+const PRIORS: [(Protocol, &str, Scenario, f64); 15] = [
+    (Protocol::Opo, "barrett_bh8", Scenario::Pile, 0.3021),
+    (Protocol::Opo, "barrett_bh8", Scenario::Surface, 0.1370),
+    (Protocol::Opo, "robotiq_2f85", Scenario::Pile, 0.1200),
+    (Protocol::Opo, "robotiq_2f85", Scenario::Surface, 0.0501),
+    (Protocol::Opo, "softhand2", Scenario::Surface, 0.2395),
+    (Protocol::Apt, "barrett_bh8", Scenario::Pile, 2.8924),
+    (Protocol::Apt, "barrett_bh8", Scenario::Surface, 1.0229),
+    (Protocol::Apt, "robotiq_2f85", Scenario::Pile, 0.3218),
+    (Protocol::Apt, "robotiq_2f85", Scenario::Surface, 0.1609),
+    (Protocol::Apt, "softhand2", Scenario::Surface, 1.7197),
+    (Protocol::Pta, "barrett_bh8", Scenario::Pile, 0.7134),
+    (Protocol::Pta, "barrett_bh8", Scenario::Surface, 0.7033),
+    (Protocol::Pta, "robotiq_2f85", Scenario::Pile, 0.3722),
+    (Protocol::Pta, "robotiq_2f85", Scenario::Surface, 0.1706),
+    (Protocol::Pta, "softhand2", Scenario::Surface, 1.0993),
+];
+
+/// The prior seconds per unit of a group, if the table has it.
+pub fn prior(protocol: Protocol, hand: &str, scenario: Scenario) -> Option<f64> {
+    PRIORS.iter().find(|(p, h, s, _)| *p == protocol && *h == hand && *s == scenario).map(|e| e.3)
+}
+
+type GroupKey = (Protocol, String, Scenario);
+
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Group {
+    /// units of the trials not yet finished
+    left_units: u64,
+    /// units and wall seconds of the trials finished in this run
+    done_units: u64,
+    done_seconds: f64,
+}
 
 /// The running estimate of the time a shard has left (see the top of this file).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Eta {
     threads: usize,
-    /// per protocol (`Protocol::ALL` order): units of the trials not yet finished
-    left_units: [u64; 3],
-    /// per protocol: units and wall seconds of the trials finished in this run
-    done_units: [u64; 3],
-    done_seconds: [f64; 3],
+    groups: BTreeMap<GroupKey, Group>,
 }
 
 /// Units of work of a trial of `cell` with these settings: 1 for OPO, k for APT and PTA.
@@ -46,8 +84,8 @@ pub fn work_units(cell: &CellKey, params: &TrialParams) -> u64 {
     }
 }
 
-fn slot(protocol: Protocol) -> usize {
-    Protocol::ALL.iter().position(|p| *p == protocol).unwrap_or(0)
+fn key(cell: &CellKey) -> GroupKey {
+    (cell.protocol, cell.hand.clone(), cell.scenario)
 }
 
 impl Eta {
@@ -55,14 +93,14 @@ impl Eta {
     /// (skipped cells' trials among them are left out).
     pub fn new(plan: &Plan, indices: impl IntoIterator<Item = u64>, threads: usize) -> Eta {
         let units: Vec<u64> = plan.cells.iter().map(|c| work_units(&c.key, &c.params)).collect();
-        let mut left_units = [0u64; 3];
+        let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
         for index in indices {
             let cell = (index / plan.trials as u64) as usize;
             if plan.skipped[cell].is_none() {
-                left_units[slot(plan.cells[cell].key.protocol)] += units[cell];
+                groups.entry(key(&plan.cells[cell].key)).or_default().left_units += units[cell];
             }
         }
-        Eta { threads: threads.max(1), left_units, done_units: [0; 3], done_seconds: [0.0; 3] }
+        Eta { threads: threads.max(1), groups }
     }
 
     /// One more trial finished.
@@ -70,17 +108,32 @@ impl Eta {
         if record.status == TrialStatus::Skipped {
             return;
         }
-        let (p, units) = (slot(record.spec.cell.protocol), work_units(&record.spec.cell, &record.spec.params));
-        self.left_units[p] = self.left_units[p].saturating_sub(units);
-        self.done_units[p] += units;
-        self.done_seconds[p] += record.wall_seconds.max(0.0);
+        let units = work_units(&record.spec.cell, &record.spec.params);
+        let g = self.groups.entry(key(&record.spec.cell)).or_default();
+        g.left_units = g.left_units.saturating_sub(units);
+        g.done_units += units;
+        g.done_seconds += record.wall_seconds.max(0.0);
     }
 
     /// Wall seconds left, or `None` before any trial has finished (nothing to go by).
     pub fn seconds_left(&self) -> Option<f64> {
-        let per_unit: [Option<f64>; 3] = std::array::from_fn(|p| (self.done_units[p] > 0).then(|| self.done_seconds[p] / self.done_units[p] as f64));
-        let borrowed = per_unit.iter().flatten().copied().reduce(f64::max)?;
-        let work: f64 = (0..3).map(|p| self.left_units[p] as f64 * per_unit[p].unwrap_or(borrowed)).sum();
+        let measured = |g: &Group| (g.done_units > 0).then(|| g.done_seconds / g.done_units as f64);
+        let borrowed = self.groups.values().filter_map(measured).reduce(f64::max)?;
+        // this machine against the priors, over the finished trials that have one
+        let (took, expected) = self
+            .groups
+            .iter()
+            .filter_map(|((p, h, s), g)| prior(*p, h, *s).map(|rate| (g.done_seconds, g.done_units as f64 * rate)))
+            .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+        let scale = (expected > 0.0).then(|| took / expected);
+        let work: f64 = self
+            .groups
+            .iter()
+            .map(|((p, h, s), g)| {
+                let rate = measured(g).or_else(|| Some(prior(*p, h, *s)? * scale?)).unwrap_or(borrowed);
+                g.left_units as f64 * rate
+            })
+            .sum();
         Some(work / self.threads as f64)
     }
 }
@@ -108,27 +161,58 @@ mod tests {
         r
     }
 
+    fn close(a: Option<f64>, b: f64) -> bool {
+        a.is_some_and(|a| (a - b).abs() <= 1e-9 * b.abs().max(1.0))
+    }
+
+    fn rate(protocol: Protocol) -> f64 {
+        prior(protocol, "robotiq_2f85", Scenario::Pile).expect("the built-in hands have priors")
+    }
+
     #[test]
-    fn slow_protocols_after_fast_ones_are_not_underestimated() {
+    fn protocols_not_yet_seen_cost_their_prior_scaled_to_this_machine() {
         let plan = Plan::new(&Sweep::from_toml("t", SWEEP).unwrap(), &[]);
         let protocols: Vec<Protocol> = plan.cells.iter().map(|c| c.key.protocol).collect();
         assert_eq!(protocols, [Protocol::Opo, Protocol::Apt, Protocol::Pta], "cells in sorted order: OPO first");
         let mut eta = Eta::new(&plan, 0..plan.total(), 2);
         assert_eq!(eta.seconds_left(), None);
-        // the 10 OPO trials take 1 s each; the APT and PTA trials 4 s per object to move
+        // the 10 OPO trials take 1 s each: this machine's scale is 1 s over OPO's prior
         for i in 0..10 {
             eta.trial_done(&finished(&plan, i, 1.0));
         }
-        // nothing slow has finished: APT and PTA borrow OPO's 1 s per unit, 10 x 5 + 10 x 8
-        // units on 2 threads (the overall rate would say 20 trials x 1 s / 2 = 10 s)
-        assert_eq!(eta.seconds_left(), Some((50.0 + 80.0) / 2.0));
+        let scale = 10.0 / (10.0 * rate(Protocol::Opo));
+        // 10 x 5 APT units and 10 x 8 PTA units left, at their priors scaled, on 2 threads
+        let expected = (50.0 * rate(Protocol::Apt) + 80.0 * rate(Protocol::Pta)) * scale / 2.0;
+        assert!(close(eta.seconds_left(), expected), "{:?} against {expected}", eta.seconds_left());
+        // the paper preset's APT and PTA cost more per unit than its OPO: no promise of
+        // an OPO pace for them
+        assert!(expected > (50.0 + 80.0) / 2.0, "{expected}");
+        // an APT trial finished: APT goes by its own 4 s per unit, the scale by all finished
         eta.trial_done(&finished(&plan, 10, 20.0));
-        // APT now known (4 s per object); PTA borrows the larger of 1 and 4
-        assert_eq!(eta.seconds_left(), Some((9.0 * 5.0 * 4.0 + 10.0 * 8.0 * 4.0) / 2.0));
+        let scale = 30.0 / (10.0 * rate(Protocol::Opo) + 5.0 * rate(Protocol::Apt));
+        let expected = (9.0 * 5.0 * 4.0 + 80.0 * rate(Protocol::Pta) * scale) / 2.0;
+        assert!(close(eta.seconds_left(), expected), "{:?} against {expected}", eta.seconds_left());
         for i in 11..30 {
             eta.trial_done(&finished(&plan, i, if i < 20 { 20.0 } else { 32.0 }));
         }
         assert_eq!(eta.seconds_left(), Some(0.0));
+    }
+
+    #[test]
+    fn a_group_without_a_prior_borrows_the_slowest_rate_measured() {
+        // no prior for the SoftHand-2 on a pile (its baseline is for surfaces)
+        assert_eq!(prior(Protocol::Apt, "softhand2", Scenario::Pile), None);
+        let text = SWEEP.replace("robotiq_2f85", "softhand2");
+        let plan = Plan::new(&Sweep::from_toml("t", &text).unwrap(), &[]);
+        let mut eta = Eta::new(&plan, 0..plan.total(), 2);
+        for i in 0..10 {
+            eta.trial_done(&finished(&plan, i, 1.0));
+        }
+        // APT and PTA borrow OPO's 1 s per unit
+        assert_eq!(eta.seconds_left(), Some((50.0 + 80.0) / 2.0));
+        eta.trial_done(&finished(&plan, 10, 20.0));
+        // APT now known (4 s per object); PTA borrows the larger of 1 and 4
+        assert_eq!(eta.seconds_left(), Some((9.0 * 5.0 * 4.0 + 10.0 * 8.0 * 4.0) / 2.0));
     }
 
     #[test]
@@ -142,8 +226,10 @@ mod tests {
         let mut skip = finished(&plan, 20, 100.0);
         skip.status = TrialStatus::Skipped;
         eta.trial_done(&skip);
-        // 4 OPO trials at 2 s and 10 APT trials of 5 units at 2 s; the PTA cell is skipped
-        assert_eq!(eta.seconds_left(), Some(4.0 * 2.0 + 50.0 * 2.0));
+        // 4 OPO trials at 2 s and 10 APT trials of 5 units at the prior scaled by 2 s over
+        // OPO's prior; the PTA cell is skipped
+        let expected = 4.0 * 2.0 + 50.0 * rate(Protocol::Apt) * 2.0 / rate(Protocol::Opo);
+        assert!(close(eta.seconds_left(), expected), "{:?} against {expected}", eta.seconds_left());
         assert_eq!(eta_text(Some(42.4)), "42 s");
         assert_eq!(eta_text(Some(1500.0)), "25 min");
         assert_eq!(eta_text(Some(12_600.0)), "3.5 h");
