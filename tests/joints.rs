@@ -74,6 +74,65 @@ fn a_limit_stops_the_joint() {
     assert!(lowest > -0.35 - 0.005, "went past the lower limit: {lowest}");
 }
 
+/// The Barrett finger case (issue 15): a thin link of `link_mass` on a revolute joint from a
+/// kinematic palm turning about world z at `spin` rad/s, its motor (2 N m) driving it at
+/// 3 rad/s into its upper limit and holding it there, for 10 s. Gives how far past the limit
+/// it went [rad] and its largest joint speed over the last 8 s [rad/s]; panics if the world
+/// diverges.
+fn link_held_at_its_limit(spin: f32, link_mass: f32) -> (f32, f32) {
+    const UPPER: f32 = 0.6;
+    let mut b = builder(false);
+    let m = material(&mut b, "m", 0.5, 0.0);
+    let palm = b.add_body(
+        BodyDef::new("palm", BodyKind::Kinematic, ShapeDef::Box { half_extents: Vec3::new(0.04, 0.04, 0.01) })
+            .with_material(m)
+            .at(Vec3::new(0.0, 0.0, 0.5), Quat::IDENTITY),
+    );
+    // 50 x 12 x 12 mm out along x from a hinge about y at the palm's edge: its inertia across
+    // its length is nine times that along it
+    let link = b.add_body(
+        BodyDef::new("link", BodyKind::Dynamic, ShapeDef::Box { half_extents: Vec3::new(0.025, 0.006, 0.006) })
+            .with_material(m)
+            .with_mass(MassDef::Mass(link_mass))
+            .at(Vec3::new(0.065, 0.0, 0.5), Quat::IDENTITY),
+    );
+    let axis = Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    let hinge =
+        JointDef::new("hinge", JointKind::Revolute, palm, link, Frame::new(Vec3::new(0.04, 0.0, 0.0), axis), Frame::new(Vec3::new(-0.025, 0.0, 0.0), axis))
+            .with_limits(-0.1, UPPER)
+            .with_motor(2.0);
+    let j = b.add_joint(hinge);
+    let mut w = world(b);
+    let model = w.model.clone();
+    w.state.set_joint_motor(&model, j, MotorCommand::Velocity(3.0));
+    let (mut overshoot, mut speed) = (0.0f32, 0.0f32);
+    for step in 0..steps_for(10.0) {
+        w.state.set_body_velocity(&model, palm, Vec3::ZERO, Vec3::new(0.0, 0.0, spin));
+        w.step();
+        assert!(w.state.status.is_running(), "spin {spin} rad/s, link {link_mass} kg: {}", w.state.status);
+        overshoot = overshoot.max(w.state.joint_position[j as usize] - UPPER);
+        if step > steps_for(2.0) {
+            speed = speed.max(w.state.joint_velocity[j as usize].abs());
+        }
+    }
+    (overshoot, speed)
+}
+
+#[test]
+fn a_light_link_held_at_its_limit_on_a_spinning_palm_stays_still() {
+    // before the lock rows turned with the joint frame, a spin of 0.5 rad/s or more blew the
+    // 20 g link up within 0.3-1.5 s of reaching its limit
+    for spin in [0.0, 0.5, 2.0, 10.0] {
+        for link_mass in [0.02, 0.2] {
+            let (overshoot, speed) = link_held_at_its_limit(spin, link_mass);
+            // the soft limit yields under the motor's 2 N m in inverse proportion to the
+            // link's inertia (0.046 rad at 20 g, 0.0047 rad at 200 g), the same at any spin
+            assert!(overshoot < 0.001 / link_mass, "spin {spin} rad/s, link {link_mass} kg: {overshoot} rad past the limit");
+            assert!(speed < 0.05, "spin {spin} rad/s, link {link_mass} kg: the joint still moves at {speed} rad/s");
+        }
+    }
+}
+
 #[test]
 fn a_capped_motor_closes_at_its_speed_then_holds_at_its_cap() {
     let cap = 20.0;

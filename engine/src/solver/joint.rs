@@ -84,6 +84,16 @@ fn current(j: &JointConstraint, ba: &BodyState, bb: &BodyState) -> Pose {
     Pose { r_a, r_b, separation, axis: frame_a * Vec3::Z, frame_a, frame_b }
 }
 
+/// The two directions across the joint axis that the locks act along: frame a's own x and
+/// y, which turn with the frame. `prepare` computes each row's effective mass for them, and the
+/// sub-steps must act along the same directions: a pair derived from the axis alone
+/// (`any_orthonormal_pair`) jumps where the axis crosses a coordinate plane, so a hinge axis
+/// turning in the horizontal plane (a spinning palm) swapped its rows' masses between the
+/// directions, and a thin link, whose masses differ ninefold across its axes, blew up.
+fn cross_axes(pose: &Pose) -> (Vec3, Vec3) {
+    (pose.frame_a * Vec3::X, pose.frame_a * Vec3::Y)
+}
+
 /// Joint coordinate q: twist angle about frame a's z, or the slide along it.
 fn coordinate(kind: JointKind, pose: &Pose) -> f32 {
     match kind {
@@ -205,7 +215,7 @@ pub fn prepare(
     let fixed = BodyState::FIXED;
     let pose = current(&j, &fixed, &fixed);
     j.axis_mass = axis_row(j.kind, &pose).mass(&j);
-    let (t1, t2) = pose.axis.any_orthonormal_pair();
+    let (t1, t2) = cross_axes(&pose);
     j.cross_mass = match j.kind {
         JointKind::Revolute => [Row::angular(t1).mass(&j), Row::angular(t2).mass(&j)],
         JointKind::Prismatic => {
@@ -310,7 +320,7 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                 let za = pose.axis;
                 let zb = pose.frame_b * Vec3::Z;
                 let error = za.cross(zb);
-                let (t1, t2) = za.any_orthonormal_pair();
+                let (t1, t2) = cross_axes(&pose);
                 let mut acc = j.impulses.angular;
                 for (t, mass) in [(t1, j.cross_mass[0]), (t2, j.cross_mass[1])] {
                     let row = Row::angular(t);
@@ -348,7 +358,7 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                 bb.w += j.ib * pose.r_b.cross(impulse);
             }
             JointKind::Prismatic => {
-                let (t1, t2) = pose.axis.any_orthonormal_pair();
+                let (t1, t2) = cross_axes(&pose);
                 let mut acc = j.impulses.linear;
                 for (t, mass) in [(t1, j.cross_mass[0]), (t2, j.cross_mass[1])] {
                     let row = Row::linear(t, pose.r_a + pose.separation, pose.r_b);

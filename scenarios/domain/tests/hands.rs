@@ -415,12 +415,23 @@ fn softhand_fingers_stop_where_they_touch_and_hold_a_cylinder() {
     println!("closed in {t_close:.3} s; links touching: {touching:?}");
     assert!(wrapping.len() >= 3 && wrapping.contains(&"thumb"), "the thumb and at least two fingers wrap the cylinder: {wrapping:?}");
 
-    // lift 0.1 m and hold 3 s
+    // lift 0.1 m and hold 3 s. The held cylinder trembles at a few mm/s (its contacts with the
+    // links go through parry's general manifold: issue 15) until its island sleeps, if it
+    // does; an earlier check of its speed at the end, under 1 mm/s, passed only because it
+    // happened to be asleep by then. Held means: at the lifted height, drifting less than a
+    // millimetre over the last 2 s, never faster than 2 cm/s (measured: 1.3 cm/s at the
+    // fastest; 5.9 cm/s before the joints' lock rows turned with their frames).
     sim.move_by(Vec3::new(0.0, 0.0, 0.1));
-    sim.run(3.0);
+    sim.run(1.0);
+    let z_start = sim.z(cyl);
+    let mut fastest = 0.0f32;
+    for _ in 0..steps(2.0) {
+        sim.step();
+        fastest = fastest.max(sim.state.body_velocity[cyl as usize].length());
+    }
     let z = sim.z(cyl);
     assert!((z - (hh + 0.1)).abs() < 0.01, "the cylinder is at z = {z}, lifted from {hh}");
-    assert!(sim.state.body_velocity[cyl as usize].length() < 1e-3);
+    assert!((z - z_start).abs() < 1e-3 && fastest < 0.02, "the held cylinder drifted {} m in 2 s, at up to {fastest} m/s", z - z_start);
 }
 
 // ----------------------------------------------------------------------------------------
