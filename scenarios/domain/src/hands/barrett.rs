@@ -311,7 +311,10 @@ pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placemen
     }
     // finger 3's base: a knuckle fixed to the palm, like the spreading ones. A light finger
     // jointed straight to the kinematic palm shook loose (hundreds of rad/s) when the palm
-    // turned while the finger was closed at its limits; through a dynamic base it stays put.
+    // turned while the finger was closed at its limits, through a dynamic base it stayed
+    // put. The cause, a joint's lock rows jumping between directions as its axis turned, is
+    // fixed in the engine (`tests/joints.rs`, the spinning palm); the knuckle stays for its
+    // shape.
     let knuckle_3 = {
         let half = Vec3::new(g.link_half_width, 0.5 * g.finger_radius + g.link_half_width, 0.5 * h);
         let centre = face + Vec3::new(0.0, 0.5 * g.finger_radius, -0.5 * h);
