@@ -189,11 +189,15 @@ fn every_plot_is_well_formed_svg_with_one_mark_per_cell() {
                 assert_eq!(elements("circle").count(), points, "{}: a circle per cell", f.name);
             }
             Chart::Bars(bars) => {
-                let hex = |i: usize| {
-                    let c = svg::colour(i);
+                let hex = |layer: usize| {
+                    let c = svg::colour(bars.colours[layer]);
                     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
                 };
                 let segments: usize = bars.bars.iter().map(|b| b.values.iter().filter(|v| **v > 0.0).count()).sum();
+                let mut distinct = bars.colours.clone();
+                distinct.sort();
+                distinct.dedup();
+                assert_eq!(distinct.len(), bars.layers.len(), "{}: a colour per layer", f.name);
                 let layer_rects = elements("rect").filter(|r| (0..bars.layers.len()).any(|i| r.attribute("fill") == Some(hex(i).as_str()))).count();
                 assert_eq!(layer_rects, segments + bars.layers.len(), "{}: a rect per non-zero layer of each bar, a square per legend entry", f.name);
             }

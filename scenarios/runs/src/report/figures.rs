@@ -70,6 +70,8 @@ pub struct Bar {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bars {
     pub layers: Vec<&'static str>,
+    /// each layer's colour, an index into the report's palette
+    pub colours: Vec<usize>,
     pub x_label: String,
     pub bars: Vec<Bar>,
 }
@@ -166,6 +168,10 @@ impl Metric {
 pub const PHASES: [&str; 4] = ["approach", "grasp", "lift", "transfer"];
 const PHASE_TIMES: [usize; 4] = [0, 1, 2, 4];
 
+/// The failure modes' colours (`RoundFailure::ALL` order) in the palette: success green,
+/// the misses in the warm and dark ones, extra objects blue
+const FAILURE_COLOURS: [usize; RoundFailure::COUNT] = [2, 1, 7, 3, 4, 5, 6, 0];
+
 /// Every scenario's figures, in `Scenario::ALL` order; scenarios without cells are left out.
 pub fn figures(summary: &Summary) -> Vec<ScenarioFigures> {
     let varied = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
@@ -237,7 +243,12 @@ pub fn figures(summary: &Summary) -> Vec<ScenarioFigures> {
             figures.push(Figure {
                 name: format!("{s}-phases"),
                 title: format!("{s}: mean time of a trial by phase"),
-                chart: Chart::Bars(Bars { layers: PHASES.to_vec(), x_label: "mean seconds per trial".into(), bars: timed }),
+                chart: Chart::Bars(Bars {
+                    layers: PHASES.to_vec(),
+                    colours: (0..PHASES.len()).collect(),
+                    x_label: "mean seconds per trial".into(),
+                    bars: timed,
+                }),
             });
         }
         let failed: Vec<Bar> = cells
@@ -254,6 +265,7 @@ pub fn figures(summary: &Summary) -> Vec<ScenarioFigures> {
                 title: format!("{s}: how the rounds ended"),
                 chart: Chart::Bars(Bars {
                     layers: RoundFailure::ALL.iter().map(|f| f.name()).collect(),
+                    colours: FAILURE_COLOURS.to_vec(),
                     x_label: "share of the cell's rounds".into(),
                     bars: failed,
                 }),

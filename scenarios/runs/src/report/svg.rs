@@ -192,7 +192,7 @@ fn draw_bars(svg: &mut String, title: &str, bars: &Bars) -> Result<(), String> {
     const WIDTH: u32 = 1000;
     const ROW: u32 = 22;
     let label_width = bars.bars.iter().map(|b| b.label.len() as u32).max().unwrap_or(0) * CHAR_WIDTH + 20;
-    let layers: Vec<(&str, usize)> = bars.layers.iter().enumerate().map(|(i, l)| (*l, i)).collect();
+    let layers: Vec<(&str, usize)> = bars.layers.iter().zip(&bars.colours).map(|(l, c)| (*l, *c)).collect();
     let legend = legend_rows(&layers, WIDTH) * LEGEND_ROW + 6;
     let height = TITLE + legend + ROW * bars.bars.len() as u32 + 70;
     let root = SVGBackend::with_string(svg, (WIDTH, height)).into_drawing_area();
@@ -234,7 +234,7 @@ fn draw_bars(svg: &mut String, title: &str, bars: &Bars) -> Result<(), String> {
         let y = row_of(i);
         let mut start = 0.0;
         for (layer, v) in bar.values.iter().enumerate().filter(|(_, v)| **v > 0.0) {
-            chart.draw_series([Rectangle::new([(start, y - 0.35), (start + v, y + 0.35)], colour(layer).filled())]).map_err(|e| e.to_string())?;
+            chart.draw_series([Rectangle::new([(start, y - 0.35), (start + v, y + 0.35)], colour(bars.colours[layer]).filled())]).map_err(|e| e.to_string())?;
             start += v;
         }
     }
