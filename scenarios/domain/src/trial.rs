@@ -154,6 +154,12 @@ impl StatusCounts {
     pub fn add(&mut self, status: TrialStatus) {
         self.0[status.index()] += 1;
     }
+    /// adds another tally's counts, status by status
+    pub fn add_counts(&mut self, other: &StatusCounts) {
+        for (sum, n) in self.0.iter_mut().zip(other.0) {
+            *sum += n;
+        }
+    }
     pub fn get(&self, status: TrialStatus) -> u64 {
         self.0[status.index()]
     }

@@ -7,6 +7,7 @@
 //! for every swept setting the protocol's headline metric against it.
 
 use crate::summary::{CellSummary, Summary};
+use crate::sweep::Override;
 use scenarios::metrics::{CellMetrics, Estimate};
 use scenarios::trial::{Protocol, RoundFailure, Scenario};
 
@@ -174,147 +175,228 @@ const FAILURE_COLOURS: [usize; RoundFailure::COUNT] = [2, 1, 7, 3, 4, 5, 6, 0];
 
 /// Every scenario's figures, in `Scenario::ALL` order; scenarios without cells are left out.
 pub fn figures(summary: &Summary) -> Vec<ScenarioFigures> {
-    let varied = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    let varied = summary.sweep.has_variants();
     let mut out = Vec::new();
     for scenario in Scenario::ALL {
         let cells: Vec<&CellSummary> = summary.cells.iter().filter(|c| c.cell.key.scenario == scenario).collect();
         if cells.is_empty() {
             continue;
         }
-        let s = scenario.name();
-        let of = |protocol: Protocol| -> Vec<&CellSummary> { cells.iter().copied().filter(|c| c.cell.key.protocol == protocol).collect() };
-        let (opo, apt, pta) = (of(Protocol::Opo), of(Protocol::Apt), of(Protocol::Pta));
-        // a line per hand, and per variant when the sweep has several
-        let line = |c: &CellSummary| if varied { format!("{} {}", c.cell.key.hand, c.cell.settings_text()) } else { c.cell.key.hand.clone() };
-        let target = |c: &CellSummary| c.cell.key.target as f64;
-        let object = |c: &CellSummary| c.cell.key.object.clone();
-        let integers = XAxis::Numbers { integers: true };
-        let mut figures = Vec::new();
-        if !opo.is_empty() {
-            for (metric, stem) in [(Metric::Osr, "osr"), (Metric::Pa, "pa")] {
-                let panels = panels(&opo, object, line, target, metric);
-                figures.push(Figure {
-                    name: format!("{s}-{stem}"),
-                    title: format!("{s}: OPO {} against p", metric.name()),
-                    chart: Chart::Lines(metric.lines("p (objects to hold)", integers.clone(), panels)),
-                });
-            }
-        }
-        if !apt.is_empty() {
-            let mut all = Vec::new();
-            for metric in [Metric::CgpuA, Metric::Cgpu] {
-                all.extend(panels(&apt, |c| format!("{} {}", c.cell.key.object, metric.name()), line, target, metric));
-            }
-            let mut lines = Metric::CgpuA.lines("N_target (objects to deliver)", integers.clone(), all);
-            // a row of CGPU_a panels over a row of CGPU ones
-            let objects = distinct(apt.iter().map(|c| c.cell.key.object.clone())).len();
-            lines.columns = (objects <= 4).then_some(objects);
-            figures.push(Figure { name: format!("{s}-cgpu"), title: format!("{s}: APT CGPU_a and CGPU against N_target"), chart: Chart::Lines(lines) });
-        }
-        if !pta.is_empty() {
-            let names = distinct(pta.iter().map(|c| c.cell.key.object.clone()));
-            let at = |c: &CellSummary| names.iter().position(|n| *n == c.cell.key.object).unwrap_or(0) as f64;
-            let mut all = Vec::new();
-            for metric in [Metric::CgpuA, Metric::Cgpu] {
-                all.extend(panels(&pta, |_| format!("PTA {}", metric.name()), line, at, metric));
-            }
-            figures.push(Figure {
-                name: format!("{s}-pta"),
-                title: format!("{s}: PTA CGPU_a and CGPU per object"),
-                chart: Chart::Lines(Metric::CgpuA.lines("object", XAxis::Names(names.clone()), all)),
-            });
-        }
-        let label = |c: &CellSummary| {
-            let k = &c.cell.key;
-            let target = match k.protocol {
-                Protocol::Opo => format!(" p={}", k.target),
-                Protocol::Apt => format!(" N={}", k.target),
-                Protocol::Pta => String::new(),
-            };
-            let settings = if varied { format!(" {}", c.cell.settings_text()) } else { String::new() };
-            format!("{}{target} {} {}{settings}", k.protocol.name(), k.hand, k.object)
-        };
-        let timed: Vec<Bar> = cells
-            .iter()
-            .filter(|c| c.metrics.n_total > 0 && PHASE_TIMES.iter().all(|&i| c.times[i].is_finite()))
-            .map(|c| Bar { label: label(c), cell: c.cell.index, values: PHASE_TIMES.iter().map(|&i| c.times[i]).collect() })
-            .collect();
-        if !timed.is_empty() {
-            figures.push(Figure {
-                name: format!("{s}-phases"),
-                title: format!("{s}: mean time of a trial by phase"),
-                chart: Chart::Bars(Bars {
-                    layers: PHASES.to_vec(),
-                    colours: (0..PHASES.len()).collect(),
-                    x_label: "mean seconds per trial".into(),
-                    bars: timed,
-                }),
-            });
-        }
-        let failed: Vec<Bar> = cells
-            .iter()
-            .filter(|c| c.failures.iter().sum::<u64>() > 0)
-            .map(|c| {
-                let rounds = c.failures.iter().sum::<u64>() as f64;
-                Bar { label: format!("{} ({rounds} rounds)", label(c)), cell: c.cell.index, values: c.failures.iter().map(|&n| n as f64 / rounds).collect() }
-            })
-            .collect();
-        if !failed.is_empty() {
-            figures.push(Figure {
-                name: format!("{s}-failures"),
-                title: format!("{s}: how the rounds ended"),
-                chart: Chart::Bars(Bars {
-                    layers: RoundFailure::ALL.iter().map(|f| f.name()).collect(),
-                    colours: FAILURE_COLOURS.to_vec(),
-                    x_label: "share of the cell's rounds".into(),
-                    bars: failed,
-                }),
-            });
-        }
-        for o in summary.sweep.overrides.iter().filter(|o| o.values.len() > 1) {
-            let setting = o.setting;
-            let value_of = |c: &CellSummary| c.cell.params.values().into_iter().find(|v| v.setting() == setting);
-            let numbers: Option<Vec<f64>> = o.values.iter().map(|v| v.number()).collect();
-            let texts: Vec<String> = o.values.iter().map(|v| v.text()).collect();
-            let x_axis = if numbers.is_some() { XAxis::Numbers { integers: false } } else { XAxis::Names(texts.clone()) };
-            let x = |c: &CellSummary| match value_of(c) {
-                Some(v) if numbers.is_some() => v.number().unwrap_or(f64::NAN),
-                Some(v) => texts.iter().position(|t| *t == v.text()).map_or(f64::NAN, |i| i as f64),
-                None => f64::NAN,
-            };
-            // the other swept settings split a hand's line
-            let others = |c: &CellSummary| {
-                let rest: Vec<String> =
-                    c.cell.params.values().iter().filter(|v| v.setting() != setting).map(|v| format!("{}={}", v.setting().name(), v.text())).collect();
-                let swept_rest = summary.sweep.overrides.iter().any(|x| x.setting != setting && x.values.len() > 1);
-                if swept_rest && !rest.is_empty() {
-                    format!("{} {}", c.cell.key.hand, rest.join(","))
-                } else {
-                    c.cell.key.hand.clone()
-                }
-            };
-            for (protocol, cells) in [(Protocol::Opo, &opo), (Protocol::Apt, &apt), (Protocol::Pta, &pta)] {
-                if cells.is_empty() {
-                    continue;
-                }
-                let metric = Metric::headline(protocol);
-                let panel = |c: &CellSummary| match protocol {
-                    Protocol::Opo => format!("{} p = {}", c.cell.key.object, c.cell.key.target),
-                    Protocol::Apt => format!("{} N = {}", c.cell.key.object, c.cell.key.target),
-                    Protocol::Pta => c.cell.key.object.clone(),
-                };
-                let panels = panels(cells, panel, others, x, metric);
-                figures.push(Figure {
-                    name: format!("{s}-{}-{}", setting.name(), protocol.name()),
-                    title: format!("{s}: {} {} against {}", protocol.name().to_uppercase(), metric.name(), setting.name()),
-                    chart: Chart::Lines(metric.lines(setting.name(), x_axis.clone(), panels)),
-                });
-            }
+        let view = View { scenario: scenario.name(), varied, cells: &cells };
+        let mut figures = view.opo();
+        figures.extend(view.apt());
+        figures.extend(view.pta());
+        figures.extend(view.phases());
+        figures.extend(view.failures());
+        for o in summary.sweep.overrides.iter().filter(|o| o.is_swept()) {
+            figures.extend(view.against(o, &summary.sweep.overrides));
         }
         out.push(ScenarioFigures { scenario, figures, missing: cells.iter().filter_map(|c| missing(c, varied)).collect() });
     }
     colour_series(&mut out);
     out
+}
+
+/// One scenario's cells, and how their lines and bars are named.
+struct View<'a> {
+    scenario: &'static str,
+    /// the sweep has several variants: lines and labels name the settings too
+    varied: bool,
+    cells: &'a [&'a CellSummary],
+}
+
+fn target(c: &CellSummary) -> f64 {
+    c.cell.key.target as f64
+}
+
+fn object(c: &CellSummary) -> String {
+    c.cell.key.object.clone()
+}
+
+impl View<'_> {
+    fn of(&self, protocol: Protocol) -> Vec<&CellSummary> {
+        self.cells.iter().copied().filter(|c| c.cell.key.protocol == protocol).collect()
+    }
+
+    /// a line per hand, and per variant when the sweep has several
+    fn line(&self, c: &CellSummary) -> String {
+        if self.varied {
+            format!("{} {}", c.cell.key.hand, c.cell.settings_text())
+        } else {
+            c.cell.key.hand.clone()
+        }
+    }
+
+    /// a bar's label: `opo p=2 robotiq_2f85 cube_m_s`, with the settings when they vary
+    fn label(&self, c: &CellSummary) -> String {
+        let k = &c.cell.key;
+        let target = match k.protocol {
+            Protocol::Opo => format!(" p={}", k.target),
+            Protocol::Apt => format!(" N={}", k.target),
+            Protocol::Pta => String::new(),
+        };
+        let settings = if self.varied { format!(" {}", c.cell.settings_text()) } else { String::new() };
+        format!("{}{target} {} {}{settings}", k.protocol.name(), k.hand, k.object)
+    }
+
+    /// OSR and PA against p
+    fn opo(&self) -> Vec<Figure> {
+        let opo = self.of(Protocol::Opo);
+        if opo.is_empty() {
+            return Vec::new();
+        }
+        let s = self.scenario;
+        [(Metric::Osr, "osr"), (Metric::Pa, "pa")]
+            .into_iter()
+            .map(|(metric, stem)| Figure {
+                name: format!("{s}-{stem}"),
+                title: format!("{s}: OPO {} against p", metric.name()),
+                chart: Chart::Lines(metric.lines(
+                    "p (objects to hold)",
+                    XAxis::Numbers { integers: true },
+                    panels(&opo, object, |c| self.line(c), target, metric),
+                )),
+            })
+            .collect()
+    }
+
+    /// APT's CGPU_a and CGPU against N_target: a row of CGPU_a panels over a row of CGPU ones
+    fn apt(&self) -> Option<Figure> {
+        let apt = self.of(Protocol::Apt);
+        if apt.is_empty() {
+            return None;
+        }
+        let mut all = Vec::new();
+        for metric in [Metric::CgpuA, Metric::Cgpu] {
+            all.extend(panels(&apt, |c| format!("{} {}", c.cell.key.object, metric.name()), |c| self.line(c), target, metric));
+        }
+        let mut lines = Metric::CgpuA.lines("N_target (objects to deliver)", XAxis::Numbers { integers: true }, all);
+        let objects = distinct(apt.iter().map(|c| object(c))).len();
+        lines.columns = (objects <= 4).then_some(objects);
+        let s = self.scenario;
+        Some(Figure { name: format!("{s}-cgpu"), title: format!("{s}: APT CGPU_a and CGPU against N_target"), chart: Chart::Lines(lines) })
+    }
+
+    /// PTA's CGPU_a and CGPU per object
+    fn pta(&self) -> Option<Figure> {
+        let pta = self.of(Protocol::Pta);
+        if pta.is_empty() {
+            return None;
+        }
+        let names = distinct(pta.iter().map(|c| object(c)));
+        let at = |c: &CellSummary| names.iter().position(|n| *n == c.cell.key.object).unwrap_or(0) as f64;
+        let mut all = Vec::new();
+        for metric in [Metric::CgpuA, Metric::Cgpu] {
+            all.extend(panels(&pta, |_| format!("PTA {}", metric.name()), |c| self.line(c), at, metric));
+        }
+        let s = self.scenario;
+        Some(Figure {
+            name: format!("{s}-pta"),
+            title: format!("{s}: PTA CGPU_a and CGPU per object"),
+            chart: Chart::Lines(Metric::CgpuA.lines("object", XAxis::Names(names.clone()), all)),
+        })
+    }
+
+    /// each cell's mean phase times, stacked
+    fn phases(&self) -> Option<Figure> {
+        let bars: Vec<Bar> = self
+            .cells
+            .iter()
+            .filter(|c| c.metrics.n_total > 0 && PHASE_TIMES.iter().all(|&i| c.times[i].is_finite()))
+            .map(|c| Bar { label: self.label(c), cell: c.cell.index, values: PHASE_TIMES.iter().map(|&i| c.times[i]).collect() })
+            .collect();
+        let s = self.scenario;
+        (!bars.is_empty()).then(|| Figure {
+            name: format!("{s}-phases"),
+            title: format!("{s}: mean time of a trial by phase"),
+            chart: Chart::Bars(Bars { layers: PHASES.to_vec(), colours: (0..PHASES.len()).collect(), x_label: "mean seconds per trial".into(), bars }),
+        })
+    }
+
+    /// each cell's rounds by failure mode, as shares
+    fn failures(&self) -> Option<Figure> {
+        let bars: Vec<Bar> = self
+            .cells
+            .iter()
+            .filter(|c| c.failures.iter().sum::<u64>() > 0)
+            .map(|c| {
+                let rounds = c.failures.iter().sum::<u64>() as f64;
+                Bar {
+                    label: format!("{} ({rounds} rounds)", self.label(c)),
+                    cell: c.cell.index,
+                    values: c.failures.iter().map(|&n| n as f64 / rounds).collect(),
+                }
+            })
+            .collect();
+        let s = self.scenario;
+        (!bars.is_empty()).then(|| Figure {
+            name: format!("{s}-failures"),
+            title: format!("{s}: how the rounds ended"),
+            chart: Chart::Bars(Bars {
+                layers: RoundFailure::ALL.iter().map(|f| f.name()).collect(),
+                colours: FAILURE_COLOURS.to_vec(),
+                x_label: "share of the cell's rounds".into(),
+                bars,
+            }),
+        })
+    }
+
+    /// Each protocol's headline metric against the swept setting `o`, a panel per object and
+    /// target; the other swept settings of `overrides` split a hand's line.
+    fn against(&self, o: &Override, overrides: &[Override]) -> Vec<Figure> {
+        let setting = o.setting;
+        let value_of = |c: &CellSummary| c.cell.params.values().into_iter().find(|v| v.setting() == setting);
+        let numbers: Option<Vec<f64>> = o.values.iter().map(|v| v.number()).collect();
+        let texts: Vec<String> = o.values.iter().map(|v| v.text()).collect();
+        let x_axis = if numbers.is_some() { XAxis::Numbers { integers: false } } else { XAxis::Names(texts.clone()) };
+        let x = |c: &CellSummary| match value_of(c) {
+            Some(v) if numbers.is_some() => v.number().unwrap_or(f64::NAN),
+            Some(v) => texts.iter().position(|t| *t == v.text()).map_or(f64::NAN, |i| i as f64),
+            None => f64::NAN,
+        };
+        let swept_rest = overrides.iter().any(|x| x.setting != setting && x.is_swept());
+        let line = |c: &CellSummary| {
+            let rest: Vec<String> =
+                c.cell.params.values().iter().filter(|v| v.setting() != setting).map(|v| format!("{}={}", v.setting().name(), v.text())).collect();
+            if swept_rest && !rest.is_empty() {
+                format!("{} {}", c.cell.key.hand, rest.join(","))
+            } else {
+                c.cell.key.hand.clone()
+            }
+        };
+        let s = self.scenario;
+        let mut figures = Vec::new();
+        for protocol in Protocol::ALL {
+            let cells = self.of(protocol);
+            if cells.is_empty() {
+                continue;
+            }
+            let metric = Metric::headline(protocol);
+            let panel = |c: &CellSummary| match protocol {
+                Protocol::Opo => format!("{} p = {}", c.cell.key.object, c.cell.key.target),
+                Protocol::Apt => format!("{} N = {}", c.cell.key.object, c.cell.key.target),
+                Protocol::Pta => c.cell.key.object.clone(),
+            };
+            figures.push(Figure {
+                name: format!("{s}-{}-{}", setting.name(), protocol.name()),
+                title: format!("{s}: {} {} against {}", protocol.name().to_uppercase(), metric.name(), setting.name()),
+                chart: Chart::Lines(metric.lines(setting.name(), x_axis.clone(), panels(&cells, panel, line, x, metric))),
+            });
+        }
+        figures
+    }
+}
+
+/// The index of the first item `is` accepts, `make()` appended when none does: grouping in
+/// first-seen order.
+pub(super) fn index_or_push<T>(items: &mut Vec<T>, is: impl Fn(&T) -> bool, make: impl FnOnce() -> T) -> usize {
+    match items.iter().position(is) {
+        Some(i) => i,
+        None => {
+            items.push(make());
+            items.len() - 1
+        }
+    }
 }
 
 /// Gives each series name one colour across the report, in first-seen order.
@@ -323,13 +405,7 @@ fn colour_series(scenarios: &mut [ScenarioFigures]) {
     for f in scenarios.iter_mut().flat_map(|s| &mut s.figures) {
         let Chart::Lines(lines) = &mut f.chart else { continue };
         for series in lines.panels.iter_mut().flat_map(|p| &mut p.series) {
-            series.colour = match names.iter().position(|n| *n == series.name) {
-                Some(i) => i,
-                None => {
-                    names.push(series.name.clone());
-                    names.len() - 1
-                }
-            };
+            series.colour = index_or_push(&mut names, |n| *n == series.name, || series.name.clone());
         }
     }
 }
@@ -346,13 +422,7 @@ fn panels(
     let mut panels: Vec<Panel> = Vec::new();
     for c in cells {
         let title = panel_of(c);
-        let p = match panels.iter().position(|p| p.title == title) {
-            Some(i) => i,
-            None => {
-                panels.push(Panel { title, metric, series: Vec::new() });
-                panels.len() - 1
-            }
-        };
+        let p = index_or_push(&mut panels, |p| p.title == title, || Panel { title: title.clone(), metric, series: Vec::new() });
         let estimate = metric.of(&c.metrics);
         let x = x_of(c);
         if !estimate.value.is_finite() || !x.is_finite() {
@@ -360,13 +430,7 @@ fn panels(
         }
         let name = series_of(c);
         let series = &mut panels[p].series;
-        let s = match series.iter().position(|s| s.name == name) {
-            Some(i) => i,
-            None => {
-                series.push(Series { name, colour: 0, points: Vec::new() });
-                series.len() - 1
-            }
-        };
+        let s = index_or_push(series, |s| s.name == name, || Series { name: name.clone(), colour: 0, points: Vec::new() });
         series[s].points.push(Point { x, estimate, cell: c.cell.index });
     }
     for p in &mut panels {
@@ -377,12 +441,11 @@ fn panels(
     panels
 }
 
+/// The names, each once, in first-seen order.
 fn distinct(names: impl Iterator<Item = String>) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for n in names {
-        if !out.contains(&n) {
-            out.push(n);
-        }
+        index_or_push(&mut out, |o| *o == n, || n.clone());
     }
     out
 }
@@ -409,10 +472,8 @@ fn missing(c: &CellSummary, varied: bool) -> Option<Missing> {
 pub fn missing_by_reason(missing: &[Missing]) -> Vec<(&str, Vec<&str>)> {
     let mut out: Vec<(&str, Vec<&str>)> = Vec::new();
     for m in missing {
-        match out.iter_mut().find(|(why, _)| *why == m.why) {
-            Some((_, cells)) => cells.push(&m.cell),
-            None => out.push((&m.why, vec![&m.cell])),
-        }
+        let i = index_or_push(&mut out, |(why, _)| *why == m.why, || (m.why.as_str(), Vec::new()));
+        out[i].1.push(&m.cell);
     }
     out
 }

@@ -4,24 +4,18 @@
 
 use std::fmt::Write as _;
 
-use super::figures::{missing_by_reason, ScenarioFigures};
+use super::figures::{index_or_push, missing_by_reason, ScenarioFigures};
 use crate::summary::Summary;
 use scenarios::trial::{StatusCounts, TrialStatus};
-
-/// One rendered figure: its file stem and its SVG text.
-pub struct Rendered<'a> {
-    pub name: &'a str,
-    pub title: &'a str,
-    pub svg: &'a str,
-}
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1180px;margin:1.5em auto;padding:0 1em;color:#222}\
 table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 8px;font-size:13px;text-align:left}\
 th{background:#f4f4f4}figure{margin:1.5em 0;overflow-x:auto}figcaption{font-size:13px;color:#444}\
 .warn{color:#a40000}svg{max-width:100%;height:auto}";
 
-/// The page, from the summary and its figures rendered in the same order as `scenarios`.
-pub fn page(summary: &Summary, git_revision: &str, scenarios: &[ScenarioFigures], rendered: &[Rendered]) -> String {
+/// The page, from the summary, its figures and their SVG (`svgs[i][j]` draws
+/// `scenarios[i].figures[j]`).
+pub fn page(summary: &Summary, git_revision: &str, scenarios: &[ScenarioFigures], svgs: &[Vec<String>]) -> String {
     let m = &summary.manifest;
     let mut s = String::new();
     let _ = write!(
@@ -64,24 +58,23 @@ pub fn page(summary: &Summary, git_revision: &str, scenarios: &[ScenarioFigures]
         s.push_str("</ul>\n");
     }
     s.push_str("<p>Error bars are 95% intervals: Wilson for OSR, Student-t for the others. Each figure is also a file under <code>plots/</code>.</p>\n<ul>\n");
-    for r in rendered {
-        let _ = writeln!(s, "<li><a href=\"#{}\">{}</a></li>", r.name, escape(r.title));
+    for f in scenarios.iter().flat_map(|sc| &sc.figures) {
+        let _ = writeln!(s, "<li><a href=\"#{}\">{}</a></li>", f.name, escape(&f.title));
     }
     s.push_str("</ul>\n");
-    let mut figures = rendered.iter();
-    for sc in scenarios {
+    for (sc, svgs) in scenarios.iter().zip(svgs) {
         let _ = writeln!(s, "<h2>{}</h2>", sc.scenario.name());
         for (why, cells) in missing_by_reason(&sc.missing) {
             let _ = writeln!(s, "<p>Nothing to plot ({}): {}.</p>", escape(why), escape(&cells.join(", ")));
         }
-        for r in figures.by_ref().take(sc.figures.len()) {
+        for (f, svg) in sc.figures.iter().zip(svgs) {
             let _ = writeln!(
                 s,
                 "<figure id=\"{}\">{}<figcaption>{} (<code>plots/{}.svg</code>)</figcaption></figure>",
-                r.name,
-                inline(r.svg),
-                escape(r.title),
-                r.name
+                f.name,
+                inline(svg),
+                escape(&f.title),
+                f.name
             );
         }
     }
@@ -103,16 +96,8 @@ fn status_tables(s: &mut String, summary: &Summary) {
     for c in &summary.cells {
         let k = &c.cell.key;
         let key = (k.protocol.name(), k.hand.as_str(), k.scenario.name());
-        let i = match groups.iter().position(|g| g.0 == key) {
-            Some(i) => i,
-            None => {
-                groups.push((key, StatusCounts::default(), 0));
-                groups.len() - 1
-            }
-        };
-        for (sum, n) in groups[i].1 .0.iter_mut().zip(c.statuses.0) {
-            *sum += n;
-        }
+        let i = index_or_push(&mut groups, |g| g.0 == key, || (key, StatusCounts::default(), 0));
+        groups[i].1.add_counts(&c.statuses);
         groups[i].2 += c.n_trials as u64;
     }
     for ((protocol, hand, scenario), counts, n) in &groups {
@@ -128,7 +113,7 @@ fn status_tables(s: &mut String, summary: &Summary) {
 
 /// Every cell's trials by status, folded away (a `<details>` needs no script).
 fn cell_status_table(s: &mut String, summary: &Summary, statuses: &[TrialStatus]) {
-    let varied = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    let varied = summary.sweep.has_variants();
     s.push_str("<details><summary>Every cell</summary>\n<table><tr><th>protocol</th><th>hand</th><th>object</th><th>scenario</th><th>target</th>");
     if varied {
         s.push_str("<th>settings</th>");

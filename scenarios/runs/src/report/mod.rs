@@ -21,16 +21,15 @@ pub fn report(dir: &Path) -> Result<String, SweepError> {
     let summary = summarise(dir)?;
     write_summary_table(dir, &summary)?;
     let scenarios = figures::figures(&summary);
-    let svgs: Vec<(&figures::Figure, String)> =
-        scenarios.iter().flat_map(|s| &s.figures).map(|f| svg::render(f).map(|svg| (f, svg)).map_err(SweepError::output)).collect::<Result<_, _>>()?;
+    let svgs: Vec<Vec<String>> =
+        scenarios.iter().map(|sc| sc.figures.iter().map(svg::render).collect::<Result<_, _>>()).collect::<Result<_, _>>().map_err(SweepError::output)?;
     let plots = dir.join(dataset::PLOTS_DIR);
     dataset::remove_plots(dir)?;
     std::fs::create_dir_all(&plots).map_err(|e| SweepError::output(format!("cannot create '{}': {e}", plots.display())))?;
-    for (f, svg) in &svgs {
+    for (f, svg) in scenarios.iter().flat_map(|sc| &sc.figures).zip(svgs.iter().flatten()) {
         dataset::write_atomic(&plots.join(format!("{}.svg", f.name)), svg.as_bytes())?;
     }
-    let rendered: Vec<html::Rendered> = svgs.iter().map(|(f, svg)| html::Rendered { name: &f.name, title: &f.title, svg }).collect();
-    let page = html::page(&summary, crate::sweep::git_revision(), &scenarios, &rendered);
+    let page = html::page(&summary, crate::sweep::git_revision(), &scenarios, &svgs);
     dataset::write_atomic(&dir.join(dataset::HTML_FILE), page.as_bytes())?;
     let mut text = markdown(&summary, dir);
     text.push_str(&text::plot_links(&scenarios));

@@ -35,6 +35,11 @@ const CHAR_WIDTH: u32 = 7;
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
+/// A drawing error as the message `render` gives.
+fn failed(e: impl std::fmt::Display) -> String {
+    e.to_string()
+}
+
 /// The figure as an SVG document.
 pub fn render(figure: &Figure) -> Result<String, String> {
     let mut svg = String::new();
@@ -81,8 +86,8 @@ fn draw_legend(area: &Area, entries: &[(&str, usize)]) -> Result<(), String> {
             x = 10;
             y += LEGEND_ROW as i32;
         }
-        area.draw(&Rectangle::new([(x, y + 2), (x + 11, y + 13)], colour(i).filled())).map_err(|e| e.to_string())?;
-        area.draw(&Text::new(n.to_string(), (x + 16, y + 1), (FONT, 15).into_font())).map_err(|e| e.to_string())?;
+        area.draw(&Rectangle::new([(x, y + 2), (x + 11, y + 13)], colour(i).filled())).map_err(failed)?;
+        area.draw(&Text::new(n.to_string(), (x + 16, y + 1), (FONT, 15).into_font())).map_err(failed)?;
         x += w;
     }
     Ok(())
@@ -97,8 +102,8 @@ fn draw_lines(svg: &mut String, title: &str, lines: &Lines) -> Result<(), String
     let legend = legend_rows(&entries, width) * LEGEND_ROW + 6;
     let height = TITLE + legend + rows * PANEL.1;
     let root = SVGBackend::with_string(svg, (width, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let body = root.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(failed)?;
+    let body = root.titled(title, (FONT, 20)).map_err(failed)?;
     let (legend_area, grid) = body.split_vertically(legend);
     draw_legend(&legend_area, &entries)?;
     let cells = grid.split_evenly((rows as usize, cols as usize));
@@ -132,7 +137,7 @@ fn draw_lines(svg: &mut String, title: &str, lines: &Lines) -> Result<(), String
             .x_label_area_size(34)
             .y_label_area_size(46)
             .build_cartesian_2d(x0..x1, 0.0..y1)
-            .map_err(|e| e.to_string())?;
+            .map_err(failed)?;
         let integer_labels = matches!(lines.x_axis, XAxis::Names(_) | XAxis::Numbers { integers: true });
         let span = (x1 - x0).round().max(1.0) as usize;
         let x_names = match &lines.x_axis {
@@ -164,28 +169,26 @@ fn draw_lines(svg: &mut String, title: &str, lines: &Lines) -> Result<(), String
             // vertical lines, which would fall on the half steps too
             mesh.x_labels(2 * span + 1).disable_x_mesh();
         }
-        mesh.draw().map_err(|e| e.to_string())?;
+        mesh.draw().map_err(failed)?;
         if let Some(level) = lines.reference {
-            chart.draw_series(LineSeries::new([(x0, level), (x1, level)], RGBColor(120, 120, 120).stroke_width(1))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new([(x0, level), (x1, level)], RGBColor(120, 120, 120).stroke_width(1))).map_err(failed)?;
         }
         // series side by side around a shared x, so that equal values stay visible
         let dodge = |i: usize| if panel.series.len() > 1 { (i as f64 - (panel.series.len() - 1) as f64 / 2.0) * 0.012 * (x1 - x0) } else { 0.0 };
         for (i, s) in panel.series.iter().enumerate() {
             let c = colour(s.colour);
             let dx = dodge(i);
-            chart.draw_series(LineSeries::new(s.points.iter().map(|p| (p.x + dx, p.estimate.value)), c.stroke_width(2))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(s.points.iter().map(|p| (p.x + dx, p.estimate.value)), c.stroke_width(2))).map_err(failed)?;
             let cap = 0.06 * (x1 - x0) / 4.0;
             for p in s.points.iter().filter(|p| p.estimate.lo.is_finite() && p.estimate.hi.is_finite()) {
                 let (x, lo, hi) = (p.x + dx, p.estimate.lo, p.estimate.hi);
                 let path = |a: (f64, f64), b: (f64, f64)| PathElement::new(vec![a, b], c.stroke_width(1));
-                chart
-                    .draw_series([path((x, lo), (x, hi)), path((x - cap, lo), (x + cap, lo)), path((x - cap, hi), (x + cap, hi))])
-                    .map_err(|e| e.to_string())?;
+                chart.draw_series([path((x, lo), (x, hi)), path((x - cap, lo), (x + cap, lo)), path((x - cap, hi), (x + cap, hi))]).map_err(failed)?;
             }
-            chart.draw_series(s.points.iter().map(|p| Circle::new((p.x + dx, p.estimate.value), 4, c.filled()))).map_err(|e| e.to_string())?;
+            chart.draw_series(s.points.iter().map(|p| Circle::new((p.x + dx, p.estimate.value), 4, c.filled()))).map_err(failed)?;
         }
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(failed)
 }
 
 fn draw_bars(svg: &mut String, title: &str, bars: &Bars) -> Result<(), String> {
@@ -196,8 +199,8 @@ fn draw_bars(svg: &mut String, title: &str, bars: &Bars) -> Result<(), String> {
     let legend = legend_rows(&layers, WIDTH) * LEGEND_ROW + 6;
     let height = TITLE + legend + ROW * bars.bars.len() as u32 + 70;
     let root = SVGBackend::with_string(svg, (WIDTH, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let body = root.titled(title, (FONT, 20)).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(failed)?;
+    let body = root.titled(title, (FONT, 20)).map_err(failed)?;
     let (legend_area, plot) = body.split_vertically(legend);
     draw_legend(&legend_area, &layers)?;
     let n = bars.bars.len();
@@ -208,7 +211,7 @@ fn draw_bars(svg: &mut String, title: &str, bars: &Bars) -> Result<(), String> {
         .x_label_area_size(40)
         .y_label_area_size(label_width.min(WIDTH / 2))
         .build_cartesian_2d(0.0..x1, -0.5..n as f64 - 0.5)
-        .map_err(|e| e.to_string())?;
+        .map_err(failed)?;
     // the first bar at the top
     let row_of = |i: usize| (n - 1 - i) as f64;
     let label = |y: &f64| -> String {
@@ -229,16 +232,16 @@ fn draw_bars(svg: &mut String, title: &str, bars: &Bars) -> Result<(), String> {
         .max_light_lines(1)
         .light_line_style(RGBColor(240, 240, 240))
         .draw()
-        .map_err(|e| e.to_string())?;
+        .map_err(failed)?;
     for (i, bar) in bars.bars.iter().enumerate() {
         let y = row_of(i);
         let mut start = 0.0;
         for (layer, v) in bar.values.iter().enumerate().filter(|(_, v)| **v > 0.0) {
-            chart.draw_series([Rectangle::new([(start, y - 0.35), (start + v, y + 0.35)], colour(bars.colours[layer]).filled())]).map_err(|e| e.to_string())?;
+            chart.draw_series([Rectangle::new([(start, y - 0.35), (start + v, y + 0.35)], colour(bars.colours[layer]).filled())]).map_err(failed)?;
             start += v;
         }
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(failed)
 }
 
 /// `0.5`, `12`, `0.125`: at most three decimals, no trailing zeros.

@@ -24,7 +24,7 @@ fn interval(e: Estimate) -> String {
 /// also read well in a terminal).
 pub fn tables(summary: &Summary) -> String {
     let mut s = String::new();
-    let with_settings = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    let with_settings = summary.sweep.has_variants();
     for protocol in Protocol::ALL {
         let cells: Vec<&CellSummary> = summary.cells.iter().filter(|c| c.cell.key.protocol == protocol).collect();
         if cells.is_empty() {
@@ -143,7 +143,7 @@ pub fn failure_table(summary: &Summary) -> String {
     if cells.is_empty() {
         return String::new();
     }
-    let with_settings = summary.sweep.overrides.iter().any(|o| o.values.len() > 1);
+    let with_settings = summary.sweep.has_variants();
     let mut s = String::from(
         "### Why rounds missed\n\nRounds of each cell by how they ended (the `failure` column of `rounds`; every round, returning ones included).\n\n",
     );

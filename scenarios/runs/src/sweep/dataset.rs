@@ -355,13 +355,19 @@ pub fn skipped_entries(plan: &Plan) -> Vec<SkippedEntry> {
 
 /// Removes the summary and report, which a re-run shard makes stale.
 fn remove_summary(dir: &Path) -> Result<(), SweepError> {
-    for f in [SUMMARY_FILE, REPORT_FILE, HTML_FILE] {
+    remove_files(dir, &[SUMMARY_FILE, REPORT_FILE, HTML_FILE])?;
+    remove_plots(dir)
+}
+
+/// Removes those of `names` that exist in `dir`.
+fn remove_files(dir: &Path, names: &[&str]) -> Result<(), SweepError> {
+    for f in names {
         let p = dir.join(f);
         if p.exists() {
             std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
         }
     }
-    remove_plots(dir)
+    Ok(())
 }
 
 /// Removes the SVG files of `DIR/plots/` (a report writes them anew; other files stay).
@@ -385,13 +391,8 @@ fn remove_outputs(dir: &Path) -> Result<(), SweepError> {
             std::fs::remove_dir_all(&p).map_err(|e| io(&p, e))?;
         }
     }
-    for f in [MANIFEST, SWEEP_FILE, SUMMARY_FILE, REPORT_FILE, HTML_FILE] {
-        let p = dir.join(f);
-        if p.exists() {
-            std::fs::remove_file(&p).map_err(|e| io(&p, e))?;
-        }
-    }
-    remove_plots(dir)
+    remove_files(dir, &[MANIFEST, SWEEP_FILE])?;
+    remove_summary(dir)
 }
 
 fn io(path: &Path, e: impl std::fmt::Display) -> SweepError {

@@ -23,7 +23,7 @@
 
 use std::collections::BTreeMap;
 
-use super::plan::Plan;
+use super::plan::{Plan, TRIAL_ID_STRIDE};
 use super::runner::default_n_objects;
 use scenarios::params::TrialParams;
 use scenarios::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialStatus};
@@ -55,10 +55,10 @@ pub fn prior(protocol: Protocol, hand: &str, scenario: Scenario) -> Option<f64> 
     PRIORS.iter().find(|(p, h, s, _)| *p == protocol && *h == hand && *s == scenario).map(|e| e.3)
 }
 
-type GroupKey = (Protocol, String, Scenario);
-
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Group {
+    /// `PRIORS`' seconds per unit, if it has the group
+    prior: Option<f64>,
     /// units of the trials not yet finished
     left_units: u64,
     /// units and wall seconds of the trials finished in this run
@@ -66,11 +66,20 @@ struct Group {
     done_seconds: f64,
 }
 
+impl Group {
+    fn measured(&self) -> Option<f64> {
+        (self.done_units > 0).then(|| self.done_seconds / self.done_units as f64)
+    }
+}
+
 /// The running estimate of the time a shard has left (see the top of this file).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Eta {
     threads: usize,
-    groups: BTreeMap<GroupKey, Group>,
+    /// one per protocol, hand and scenario of the plan, in first-seen order
+    groups: Vec<Group>,
+    /// per cell of the plan: its group, and the units of work of one of its trials
+    cells: Vec<(usize, u64)>,
 }
 
 /// Units of work of a trial of `cell` with these settings: 1 for OPO, k for APT and PTA.
@@ -84,32 +93,42 @@ pub fn work_units(cell: &CellKey, params: &TrialParams) -> u64 {
     }
 }
 
-fn key(cell: &CellKey) -> GroupKey {
-    (cell.protocol, cell.hand.clone(), cell.scenario)
-}
-
 impl Eta {
     /// The estimate for running the trials at sweep `indices` of `plan` on `threads` workers
     /// (skipped cells' trials among them are left out).
     pub fn new(plan: &Plan, indices: impl IntoIterator<Item = u64>, threads: usize) -> Eta {
-        let units: Vec<u64> = plan.cells.iter().map(|c| work_units(&c.key, &c.params)).collect();
-        let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
+        let mut group_of: BTreeMap<(Protocol, &str, Scenario), usize> = BTreeMap::new();
+        let mut groups = Vec::new();
+        let cells = plan
+            .cells
+            .iter()
+            .map(|c| {
+                let k = &c.key;
+                let g = *group_of.entry((k.protocol, &k.hand, k.scenario)).or_insert_with(|| {
+                    groups.push(Group { prior: prior(k.protocol, &k.hand, k.scenario), ..Group::default() });
+                    groups.len() - 1
+                });
+                (g, work_units(k, &c.params))
+            })
+            .collect();
+        let mut eta = Eta { threads: threads.max(1), groups, cells };
         for index in indices {
             let cell = (index / plan.trials as u64) as usize;
             if plan.skipped[cell].is_none() {
-                groups.entry(key(&plan.cells[cell].key)).or_default().left_units += units[cell];
+                let (g, units) = eta.cells[cell];
+                eta.groups[g].left_units += units;
             }
         }
-        Eta { threads: threads.max(1), groups }
+        eta
     }
 
     /// One more trial finished.
     pub fn trial_done(&mut self, record: &TrialRecord) {
+        let Some(&(g, units)) = self.cells.get((record.spec.trial_id / TRIAL_ID_STRIDE) as usize) else { return };
         if record.status == TrialStatus::Skipped {
             return;
         }
-        let units = work_units(&record.spec.cell, &record.spec.params);
-        let g = self.groups.entry(key(&record.spec.cell)).or_default();
+        let g = &mut self.groups[g];
         g.left_units = g.left_units.saturating_sub(units);
         g.done_units += units;
         g.done_seconds += record.wall_seconds.max(0.0);
@@ -117,23 +136,15 @@ impl Eta {
 
     /// Wall seconds left, or `None` before any trial has finished (nothing to go by).
     pub fn seconds_left(&self) -> Option<f64> {
-        let measured = |g: &Group| (g.done_units > 0).then(|| g.done_seconds / g.done_units as f64);
-        let borrowed = self.groups.values().filter_map(measured).reduce(f64::max)?;
+        let borrowed = self.groups.iter().filter_map(Group::measured).reduce(f64::max)?;
         // this machine against the priors, over the finished trials that have one
         let (took, expected) = self
             .groups
             .iter()
-            .filter_map(|((p, h, s), g)| prior(*p, h, *s).map(|rate| (g.done_seconds, g.done_units as f64 * rate)))
+            .filter_map(|g| g.prior.map(|rate| (g.done_seconds, g.done_units as f64 * rate)))
             .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
         let scale = (expected > 0.0).then(|| took / expected);
-        let work: f64 = self
-            .groups
-            .iter()
-            .map(|((p, h, s), g)| {
-                let rate = measured(g).or_else(|| Some(prior(*p, h, *s)? * scale?)).unwrap_or(borrowed);
-                g.left_units as f64 * rate
-            })
-            .sum();
+        let work: f64 = self.groups.iter().map(|g| g.left_units as f64 * g.measured().or_else(|| Some(g.prior? * scale?)).unwrap_or(borrowed)).sum();
         Some(work / self.threads as f64)
     }
 }

@@ -37,6 +37,13 @@ pub struct Override {
     pub values: Vec<SettingValue>,
 }
 
+impl Override {
+    /// more than one value: the cells differ by this setting
+    pub fn is_swept(&self) -> bool {
+        self.values.len() > 1
+    }
+}
+
 /// A sweep, read and checked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sweep {
@@ -113,6 +120,11 @@ struct RawProtocol {
 }
 
 impl Sweep {
+    /// whether some setting is swept, so that cells of one key differ by variant
+    pub fn has_variants(&self) -> bool {
+        self.overrides.iter().any(Override::is_swept)
+    }
+
     /// Reads a sweep from TOML text; `origin` names it in errors (a path, `preset 'quick'`).
     pub fn from_toml(origin: &str, text: &str) -> Result<Sweep, SweepError> {
         let raw: RawSweep = toml::from_str(text).map_err(|e| toml_error(origin, text, &e))?;
