@@ -84,7 +84,7 @@ fn main() {
             for s in &list {
                 let (r, p) = ctx.run_profiled(s, &mut ws);
                 sim += r.sim_steps as f64 * 0.002;
-                add(&mut total, &p);
+                total.add(&p);
             }
             let wall_one = start.elapsed().as_secs_f64();
             // all cores, fresh caches, no stage timing
@@ -94,7 +94,7 @@ fn main() {
             let wall_all = start.elapsed().as_secs_f64();
             let n = list.len() as f64;
             // counting the objects in the hand, moving the arm, the protocol's own bookkeeping
-            let other = wall_one - total.settle - total.controller - total.physics.iter().sum::<f64>() - total.observe - total.plan;
+            let other = wall_one - total.settle - total.controller - total.physics.total() - total.observe - total.plan;
             let pct = |x: f64| 100.0 * x / wall_one;
             println!(
                 "{hand:<13} {label:<15} {:>6.1} {:>7.2} {:>7.2} {:>7.1} {:>7.1} | {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}% {:>4.0}%",
@@ -105,10 +105,10 @@ fn main() {
                 sim / wall_all / cores as f64,
                 pct(total.settle),
                 pct(total.controller),
-                pct(total.physics[0]),
-                pct(total.physics[1]),
-                pct(total.physics[2]),
-                pct(total.physics[3]),
+                pct(total.physics.collide),
+                pct(total.physics.prepare),
+                pct(total.physics.solve),
+                pct(total.physics.finish),
                 pct(total.observe),
                 pct(total.plan),
                 pct(other),
@@ -128,19 +128,6 @@ fn main() {
     for l in phase_lines {
         println!("{l}");
     }
-}
-
-fn add(total: &mut PhaseTimes, p: &PhaseTimes) {
-    total.settle += p.settle;
-    for k in 0..5 {
-        total.phases[k] += p.phases[k];
-    }
-    for k in 0..4 {
-        total.physics[k] += p.physics[k];
-    }
-    total.controller += p.controller;
-    total.observe += p.observe;
-    total.plan += p.plan;
 }
 
 /// The sample's stand-in for an object: its shape family (`cube_l_s` -> `cube`).
@@ -177,28 +164,30 @@ fn project_paper(sample_trials: u32, slice: u64) {
     );
     let ctx = TrialContext::new();
     let start = Instant::now();
-    let walls: Vec<(u64, f64, u64)> = sample
+    // (cell, wall seconds, steps) of each sampled trial
+    let walls: Vec<(usize, f64, u64)> = sample
         .par_iter()
         .map_init(Workspace::new, |ws, &index| {
             let r = ctx.run(&plan.spec(index), ws);
-            (index, r.wall_seconds, r.sim_steps)
+            ((index / plan.trials as u64) as usize, r.wall_seconds, r.sim_steps)
         })
         .collect();
     let sample_wall = start.elapsed().as_secs_f64();
     let mut by_group: BTreeMap<_, (f64, u32)> = BTreeMap::new();
-    for &(index, wall, _) in &walls {
-        let e = by_group.entry(group(&plan.cells[(index / plan.trials as u64) as usize].key)).or_default();
+    for &(cell, wall, _) in &walls {
+        let e = by_group.entry(group(&plan.cells[cell].key)).or_default();
         e.0 += wall;
         e.1 += 1;
     }
-    let mean = |key: &CellKey| by_group.get(&group(key)).map(|(w, n)| w / *n as f64);
+    // each cell's projected trial time: its group's mean
+    let cell_mean: Vec<f64> = plan.cells.iter().map(|c| by_group.get(&group(&c.key)).map_or(0.0, |(w, n)| w / *n as f64)).collect();
     let sim_seconds: f64 = walls.iter().map(|w| w.2 as f64 * 0.002).sum();
     let cpu: f64 = walls.iter().map(|w| w.1).sum();
     println!("sample: {:.0} s wall, {cpu:.0} trial-seconds, {:.1} simulated seconds per trial-second", sample_wall, sim_seconds / cpu);
     // the ETA's priors: seconds per unit of work of each protocol, hand and scenario
     let mut per_unit: BTreeMap<(Protocol, String, Scenario), (f64, u64)> = BTreeMap::new();
-    for &(index, wall, _) in &walls {
-        let cell = &plan.cells[(index / plan.trials as u64) as usize];
+    for &(cell, wall, _) in &walls {
+        let cell = &plan.cells[cell];
         let e = per_unit.entry((cell.key.protocol, cell.key.hand.clone(), cell.key.scenario)).or_default();
         e.0 += wall;
         e.1 += eta::work_units(&cell.key, &cell.params);
@@ -215,7 +204,7 @@ fn project_paper(sample_trials: u32, slice: u64) {
             continue;
         }
         let e = per_protocol.entry(c.key.protocol.name()).or_default();
-        e.0 += mean(&c.key).unwrap_or(0.0) * plan.trials as f64;
+        e.0 += cell_mean[i] * plan.trials as f64;
         e.1 += plan.trials as u64;
     }
     let total: f64 = per_protocol.values().map(|v| v.0).sum();
@@ -235,7 +224,7 @@ fn project_paper(sample_trials: u32, slice: u64) {
     // a real slice: shard 0/K of the preset, through the sweep runner, against its projection
     let shard = Shard { k: 0, n: slice as u32 };
     let projected: f64 =
-        (0..plan.total()).filter(|i| shard.contains(*i) && plan.skip_reason(*i).is_none()).map(|i| mean(&plan.spec(i).cell).unwrap_or(0.0)).sum::<f64>()
+        (0..plan.total()).filter(|i| shard.contains(*i) && plan.skip_reason(*i).is_none()).map(|i| cell_mean[(i / plan.trials as u64) as usize]).sum::<f64>()
             / threads as f64;
     let out = std::env::temp_dir().join(format!("mogbench-paper-slice-{}", std::process::id()));
     let options = RunOptions { shard, force: true, ..RunOptions::new(&out) };

@@ -46,6 +46,16 @@ pub struct StageTimes {
 }
 
 impl StageTimes {
+    /// the time spent since `earlier`, a reading of the same workspace
+    pub fn since(&self, earlier: &StageTimes) -> StageTimes {
+        StageTimes {
+            collide: self.collide - earlier.collide,
+            prepare: self.prepare - earlier.prepare,
+            solve: self.solve - earlier.solve,
+            finish: self.finish - earlier.finish,
+            steps: self.steps - earlier.steps,
+        }
+    }
     pub fn total(&self) -> f64 {
         self.collide + self.prepare + self.solve + self.finish
     }

@@ -29,10 +29,10 @@
 //! along the closing path (`BarrettParams::aperture`), from 0 (fingertips on the axis) to the
 //! flat hand's span.
 
-use engine::{BodyKind, CouplingDef, JointId, JointKind, Mat3, MaterialDef, ModelBuilder, MotorCommand, Quat, ShapeDef, State, Vec3};
+use engine::{BodyKind, CouplingDef, JointId, JointKind, Mat3, ModelBuilder, MotorCommand, Quat, ShapeDef, State, Vec3};
 use serde::Deserialize;
 
-use super::build::{add_body, add_palm, bisect, forward, joint, Built, Placement, Screw};
+use super::build::{add_body, add_materials, add_palm, bisect, forward, joint, Built, Placement, Screw};
 use super::params::{positive, stall_detection, within, ArmParams, BaselineParams, HandMaterialParams};
 use super::{Fingers, Grip, HandBodies, HandError, HandJoint, HandLink};
 
@@ -253,14 +253,7 @@ fn link_pose(from: Vec3, u: Vec3, a: Vec3, len: f32) -> (Vec3, Quat) {
 pub(super) fn build(p: &BarrettParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let g = &p.geometry;
     let d = &p.drive;
-    let link_material = builder.add_material(MaterialDef {
-        name: format!("{name}/barrett_bh8/finger"),
-        friction: p.material.pad_friction,
-        restitution: 0.0,
-        rolling: p.material.pad_rolling,
-    });
-    let palm_material =
-        builder.add_material(MaterialDef { name: format!("{name}/barrett_bh8/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let (link_material, palm_material) = add_materials(builder, &p.material, name, "barrett_bh8", "finger");
 
     // palm frame -> TCP frame: the TCP is tcp_depth in front of the palm face
     let face = Vec3::new(0.0, 0.0, p.tcp_depth());

@@ -7,7 +7,9 @@
 //! -z (so an object in front of the palm has negative z), links at their fully open pose
 //! (every joint at q = 0).
 
-use engine::{BodyDef, BodyId, BodyKind, Frame, JointDef, JointKind, MassDef, MaterialId, ModelBuilder, Quat, ShapeDef, Vec3};
+use engine::{BodyDef, BodyId, BodyKind, Frame, JointDef, JointKind, MassDef, MaterialDef, MaterialId, ModelBuilder, Quat, ShapeDef, Vec3};
+
+use super::params::HandMaterialParams;
 
 /// The world pose of a hand's TCP; maps TCP-frame coordinates to the world.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -56,6 +58,14 @@ pub(super) fn add_body(
         def = def.with_mass(MassDef::Mass(mass));
     }
     Built { id: builder.add_body(def), position: p, rotation: q }
+}
+
+/// A hand's two materials: `{name}/{hand}/{pads}` for the links that touch objects (their
+/// friction and rolling resistance) and `{name}/{hand}/palm`. Neither bounces.
+pub(super) fn add_materials(builder: &mut ModelBuilder, m: &HandMaterialParams, name: &str, hand: &str, pads: &str) -> (MaterialId, MaterialId) {
+    let pad = builder.add_material(MaterialDef { name: format!("{name}/{hand}/{pads}"), friction: m.pad_friction, restitution: 0.0, rolling: m.pad_rolling });
+    let palm = builder.add_material(MaterialDef { name: format!("{name}/{hand}/palm"), friction: m.palm_friction, restitution: 0.0, rolling: 0.0 });
+    (pad, palm)
 }
 
 /// Adds a hand's kinematic palm: a box of `half_extents` whose front face (the one the

@@ -16,10 +16,10 @@
 //! Not modelled: the four-bar linkage's arc (the real pads rise as they close; HANDS.md) and
 //! the fingertip wrap; the pads stay parallel.
 
-use engine::{BodyKind, CouplingDef, JointId, JointKind, MaterialDef, ModelBuilder, MotorCommand, Quat, ShapeDef, State, Vec3};
+use engine::{BodyKind, CouplingDef, JointId, JointKind, ModelBuilder, MotorCommand, Quat, ShapeDef, State, Vec3};
 use serde::Deserialize;
 
-use super::build::{add_body, add_palm, joint, Placement};
+use super::build::{add_body, add_materials, add_palm, joint, Placement};
 use super::params::{positive, stall_detection, within, ArmParams, BaselineParams, HandMaterialParams};
 use super::{Fingers, Grip, HandBodies, HandError, HandJoint, HandLink};
 
@@ -142,14 +142,7 @@ pub(super) struct RobotiqLayout {
 
 pub(super) fn build(p: &RobotiqParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let g = &p.geometry;
-    let pad_material = builder.add_material(MaterialDef {
-        name: format!("{name}/robotiq_2f85/pad"),
-        friction: p.material.pad_friction,
-        restitution: 0.0,
-        rolling: p.material.pad_rolling,
-    });
-    let palm_material =
-        builder.add_material(MaterialDef { name: format!("{name}/robotiq_2f85/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let (pad_material, palm_material) = add_materials(builder, &p.material, name, "robotiq_2f85", "pad");
 
     // palm: a box whose front face is palm_depth behind the TCP
     let half = Vec3::from_array(g.palm_half_extents);

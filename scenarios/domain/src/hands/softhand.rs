@@ -31,10 +31,10 @@
 //! does. The thumb sweeps across the front of the palm from its side as it opposes: an object
 //! taller than the palm is wide, standing against the palm, is knocked by it.
 
-use engine::{BodyKind, JointId, JointKind, MaterialDef, ModelBuilder, Quat, ShapeDef, SpringDef, State, Vec3};
+use engine::{BodyKind, JointId, JointKind, ModelBuilder, Quat, ShapeDef, SpringDef, State, Vec3};
 use serde::Deserialize;
 
-use super::build::{add_body, add_palm, forward, joint, Built, Placement, Screw};
+use super::build::{add_body, add_materials, add_palm, forward, joint, Built, Placement, Screw};
 use super::params::{non_negative, positive, stall_detection, within, ArmParams, BaselineParams, HandMaterialParams};
 use super::{Fingers, Grip, HandBodies, HandError, HandJoint, HandLink};
 
@@ -343,14 +343,7 @@ pub(super) struct SoftHandLayout {
 
 pub(super) fn build(p: &SoftHandParams, builder: &mut ModelBuilder, at: &Placement, name: &str, group: u32) -> HandBodies {
     let skeleton = p.skeleton();
-    let link_material = builder.add_material(MaterialDef {
-        name: format!("{name}/softhand2/finger"),
-        friction: p.material.pad_friction,
-        restitution: 0.0,
-        rolling: p.material.pad_rolling,
-    });
-    let palm_material =
-        builder.add_material(MaterialDef { name: format!("{name}/softhand2/palm"), friction: p.material.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let (link_material, palm_material) = add_materials(builder, &p.material, name, "softhand2", "finger");
 
     // palm frame -> TCP frame
     let shift = -p.tcp_in_palm();

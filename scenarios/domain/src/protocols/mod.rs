@@ -14,7 +14,7 @@ mod world;
 
 pub use count::{held, Counting};
 pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
-pub use world::{home_pose, timed, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
+pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -321,13 +321,7 @@ impl TrialContext {
         record.wall_seconds = clock.elapsed().as_secs_f64();
         let mut profile = world.profile;
         profile.settle = setup_wall;
-        let physics = world.ws.times();
-        profile.physics = [
-            physics.collide - physics_before.collide,
-            physics.prepare - physics_before.prepare,
-            physics.solve - physics_before.solve,
-            physics.finish - physics_before.finish,
-        ];
+        profile.physics = world.ws.times().since(&physics_before);
         (profile.observe, profile.plan) = (world.observe_wall.get(), world.plan_wall.get());
         (record, profile)
     }
@@ -340,7 +334,7 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
 /// What the robot sees over the source (or target) bin before a round, as `settings` say
 /// (pose estimates with their noise, or the depth camera).
 pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
-    timed(&world.observe_wall, || look(world, from_target, settings, rng))
+    world::timed(&world.observe_wall, || look(world, from_target, settings, rng))
 }
 
 fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
@@ -373,7 +367,7 @@ fn plan_round(
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
     let observation = observe_bin(world, false, settings, rng);
-    timed(&world.plan_wall, || strategy.plan(&observation, env, p))
+    world.plan(strategy, &observation, env, p)
 }
 
 fn run_opo(
@@ -449,7 +443,7 @@ fn run_transfers(
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
         let mut relook = |world: &TrialWorld, rng: &mut Rng| {
             let observation = observe_round(world, returning, &missed, settings, rng);
-            timed(&world.plan_wall, || settings.strategy_for(env, p).plan(&observation, env, p))
+            world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p)
         };
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
@@ -506,7 +500,7 @@ fn choose_round(
     let observation = observe_round(world, from_target, missed, settings, rng);
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
-        let plan = timed(&world.plan_wall, || settings.strategy_for(env, p).plan(&observation, env, p));
+        let plan = world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p);
         match plan {
             Some(plan) if plan.feasible || !plan.pushes.is_empty() => return Some((p, plan)),
             Some(plan) if p == 1 => fallback = Some((1, plan)),

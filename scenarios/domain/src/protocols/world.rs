@@ -7,10 +7,12 @@ use std::cell::Cell;
 use std::sync::Arc;
 use std::time::Instant;
 
+use engine::step::StageTimes;
 use engine::{BodyId, Model, ModelBuilder, Quat, State, Vec3, Workspace};
 
 use crate::hands::{Grip, HandBodies, HandController, HandError, HandParams, HandStatus};
 use crate::scenes::{Layout, SceneBodies, SettledScene};
+use crate::strategies::{GraspPlan, HandEnvelope, Observation, Strategy};
 
 /// The collision group of the hand's links.
 pub const HAND_GROUP: u32 = 1;
@@ -85,17 +87,31 @@ pub struct PhaseTimes {
     pub phases: [f64; 5],
     /// of the stepping: the hand controller's commands before each step
     pub controller: f64,
-    /// of the stepping: the engine's stages (collide, prepare, solve, finish); measured only
-    /// on a `Workspace` with `timing` on, zero otherwise
-    pub physics: [f64; 4],
+    /// of the stepping: the engine's stages; measured only on a `Workspace` with `timing` on,
+    /// zero otherwise
+    pub physics: StageTimes,
     /// outside the stepping: the observations (poses with noise, or the depth camera and
     /// perception) and the strategies' planning
     pub observe: f64,
     pub plan: f64,
 }
 
+impl PhaseTimes {
+    /// adds another trial's times, field by field
+    pub fn add(&mut self, other: &PhaseTimes) {
+        self.settle += other.settle;
+        for (sum, t) in self.phases.iter_mut().zip(other.phases) {
+            *sum += t;
+        }
+        self.controller += other.controller;
+        self.physics.add(&other.physics);
+        self.observe += other.observe;
+        self.plan += other.plan;
+    }
+}
+
 /// Adds the wall time of `f` to `total`.
-pub fn timed<T>(total: &Cell<f64>, f: impl FnOnce() -> T) -> T {
+pub(super) fn timed<T>(total: &Cell<f64>, f: impl FnOnce() -> T) -> T {
     let clock = Instant::now();
     let out = f();
     total.set(total.get() + clock.elapsed().as_secs_f64());
@@ -166,6 +182,11 @@ impl<'a> TrialWorld<'a> {
 
     pub fn time(&self) -> f64 {
         self.state.time
+    }
+
+    /// `strategy`'s plan for `observation`, its wall time counted as planning.
+    pub fn plan(&self, strategy: &dyn Strategy, observation: &Observation, env: &HandEnvelope, p: u32) -> Option<GraspPlan> {
+        timed(&self.plan_wall, || strategy.plan(observation, env, p))
     }
 
     /// One step: the hand's commands, then physics.
