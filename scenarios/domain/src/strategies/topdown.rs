@@ -5,9 +5,9 @@
 //! under it. An object is swept in when its centre lies inside that box grown by its own
 //! half extents across and along; a plan predicts `p` when exactly `p` objects are in it.
 //!
-//! To pick p objects the planner looks at the top layer (objects whose top is within half an
-//! object of the highest top), takes each of them as a seed with its p - 1 nearest neighbours
-//! in the plane, lays the closing axis along their principal direction, and keeps the
+//! To pick p objects the planner takes every object as a seed (the highest first) with its
+//! p - 1 nearest neighbours in the plane (a set under another object is infeasible: the palm
+//! and fingers would meet that one first), lays the closing axis along their principal direction, and keeps the
 //! candidate whose set spans the least, fits the opening and sweeps in exactly p. The TCP
 //! goes to the set's centre in the plane, 0.3 half-heights above the set's mean centre (the
 //! fingertips then stop short of the layer below), never lower than the fingertips allow
@@ -45,13 +45,34 @@ pub struct TopDown;
 #[derive(Clone, Debug, Default)]
 pub struct SinglePick;
 
-fn top_layer(obs: &Observation) -> Vec<usize> {
-    let Some(highest) = obs.objects.iter().map(|o| o.top()).reduce(f32::max) else { return Vec::new() };
-    let mut layer: Vec<usize> = (0..obs.objects.len()).filter(|&i| obs.objects[i].top() > highest - obs.objects[i].half_extents.z).collect();
-    // highest first, index as the tie-break so the order is fixed
-    layer.sort_by(|&a, &b| obs.objects[b].top().total_cmp(&obs.objects[a].top()).then(a.cmp(&b)));
-    layer
+/// Every object as a seed, highest top first (index as the tie-break, so the order is fixed).
+/// Not the top layer alone: in a default pile (30 medium objects on a 0.30 x 0.20 m floor,
+/// about one layer and a few on top) the objects on top are few and often hemmed in, while a
+/// clear object lower down is a grasp. Robotiq from piles over the six medium objects, p = 1
+/// and 2 (`data/sweeps/medium_opo.toml`): 168 to 182 rounds of 240 held p, approach_blocked
+/// 32 to 18; Barrett 39 to 48.
+fn seeds(obs: &Observation) -> Vec<usize> {
+    let mut all: Vec<usize> = (0..obs.objects.len()).collect();
+    all.sort_by(|&a, &b| obs.objects[b].top().total_cmp(&obs.objects[a].top()).then(a.cmp(&b)));
+    all
 }
+
+/// Whether an object other than `set` lies over the set grasped by `plan`: its centre within
+/// half the opening of the set's centre in the plane and its top above the set's highest,
+/// where the descending palm and fingers would meet it before the set. Objects beside the
+/// opening are the landing check's.
+fn covered(obs: &Observation, set: &[usize], plan: &GraspPlan) -> bool {
+    let set_top = set.iter().map(|&i| obs.objects[i].top()).fold(f32::MIN, f32::max);
+    let centre = set.iter().map(|&i| obs.objects[i].position.truncate()).sum::<Vec2>() / set.len() as f32;
+    (0..obs.objects.len())
+        .filter(|i| !set.contains(i))
+        .map(|i| &obs.objects[i])
+        .any(|o| o.top() > set_top + COVER_MARGIN && (o.position.truncate() - centre).length() < 0.5 * plan.opening)
+}
+
+/// how far above a set's top another object over it must reach to cover it [m]: the pose
+/// estimate's noise twice over
+const COVER_MARGIN: f32 = 0.004;
 
 /// Whether the fingers of a TCP at height `z` reach `o` while closing: its centre no higher
 /// than its own half height over the TCP, its bottom above the fingertips' lowest point.
@@ -163,12 +184,13 @@ fn extent(set: &[&ObservedObject], centre2: Vec2, axis: Vec2) -> (f32, f32) {
     })
 }
 
-/// A candidate grasp with what ranking it needs: whether the open fingers clear the walls
-/// and how deep they land on other objects.
+/// A candidate grasp with what ranking it needs: whether the open fingers clear the walls,
+/// how deep they land on other objects and whether another object lies over the set.
 pub(super) struct Candidate {
     pub plan: GraspPlan,
     pub walls_ok: bool,
     pub landing: f32,
+    pub covered: bool,
 }
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
@@ -212,17 +234,17 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    (Candidate { plan, walls_ok, landing }, span)
+    (Candidate { plan, walls_ok, landing, covered: false }, span)
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
-/// feasible, then clear of the walls, then (taking several) sweeping in the target count, then
+/// feasible, then clear of the walls, then with nothing over the set, then (taking several) sweeping in the target count, then
 /// landing least deep on objects under its fingers. Ranking the count before the landing
 /// among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
 /// (`probe trial robotiq_2f85 cube_m_s pile opo 2 20`, `--seeds test` and not; 8 and 2 before), on
 /// surfaces 19 and 17 (18, 17); for single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-struct Rank(bool, bool, bool, bool, f32);
+struct Rank(bool, bool, bool, bool, bool, f32);
 
 /// landing depths a multi-object grasp tells apart [m]: within one step the cheaper plan
 /// (the wider clearance, the line itself) wins
@@ -230,7 +252,7 @@ const LANDING_STEP: f32 = 0.005;
 
 fn rank(obs: &Observation, c: &Candidate, p: u32) -> Rank {
     let landing = if p == 1 { c.landing } else { (c.landing / LANDING_STEP).ceil() };
-    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, p == 1 || c.plan.predicted == p, -landing)
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !c.covered, p == 1 || c.plan.predicted == p, -landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
@@ -336,12 +358,12 @@ pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Optio
     best_plan_by(obs, hand, p, &candidates)
 }
 
-/// The best plan over seeds of the top layer, each with its p - 1 nearest neighbours, among
+/// The best plan over every object as a seed, each with its p - 1 nearest neighbours, among
 /// the grasps `candidates_of` offers for them: by `rank`, then the least cost.
 pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &Candidates) -> Option<GraspPlan> {
-    let layer = top_layer(obs);
+    let seeds = seeds(obs);
     let mut best: Option<(Rank, GraspPlan, f32)> = None;
-    for &seed in &layer {
+    for &seed in &seeds {
         let s = &obs.objects[seed];
         // the seed and its p - 1 nearest neighbours among all objects not far below it
         let mut others: Vec<usize> = (0..obs.objects.len()).filter(|&j| j != seed && obs.objects[j].top() > s.top() - 2.0 * s.half_extents.z).collect();
@@ -357,8 +379,11 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
         // the nearest first (a set wider than the hand or sweeping in others ranks low)
         others.truncate(NEIGHBOURS.max(p as usize - 1));
         for chosen in choices(others.len(), p as usize - 1) {
-            let set: Vec<&ObservedObject> = std::iter::once(seed).chain(chosen.iter().map(|&k| others[k])).map(|i| &obs.objects[i]).collect();
-            for (c, cost) in candidates_of(obs, hand, &set, p) {
+            let members: Vec<usize> = std::iter::once(seed).chain(chosen.iter().map(|&k| others[k])).collect();
+            let set: Vec<&ObservedObject> = members.iter().map(|&i| &obs.objects[i]).collect();
+            for (mut c, cost) in candidates_of(obs, hand, &set, p) {
+                c.covered = covered(obs, &members, &c.plan);
+                c.plan.feasible &= !c.covered;
                 let mine = rank(obs, &c, p);
                 if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                     best = Some((mine, c.plan, cost));
@@ -450,6 +475,41 @@ mod tests {
         assert!(plan.feasible, "{plan:?}");
         let axis = Vec2::new(plan.yaw.cos(), plan.yaw.sin());
         assert!(axis.dot(Vec2::new(-0.045, 0.035)) > 0.0, "finger 3 points away from the neighbour: {plan:?}");
+    }
+
+    #[test]
+    fn a_clear_object_below_the_top_is_grasped_and_one_under_another_is_not() {
+        let hand = hand("robotiq_2f85");
+        // on top: a 100 mm box, wider than the 85 mm stroke, resting on cube 0; cube 2 lies
+        // clear on the floor, below the top layer. Only cube 2 can be grasped: the box is too
+        // wide, and the fingers around cube 0 would land on it
+        let wide = ObservedObject {
+            position: Vec3::new(0.0, 0.0, 0.045),
+            half_extents: Vec3::new(0.05, 0.05, 0.01),
+            footprint: Vec2::splat(0.05),
+            ..cube_at(0.0, 0.0, 0.0)
+        };
+        let obs = observation(vec![cube_at(0.0, 0.0, 0.0), wide, cube_at(0.09, 0.0, 0.0)]);
+        let plan = SinglePick.plan(&obs, &hand, 1).unwrap();
+        assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
+        assert!((plan.position.truncate() - Vec2::new(0.09, 0.0)).length() < 0.02, "not cube 2: {plan:?}");
+    }
+
+    #[test]
+    fn an_object_over_the_set_covers_it() {
+        let hand = hand("robotiq_2f85");
+        // a 20 mm cube resting on cube 0, inside the opening around it: cube 0 is covered,
+        // the small cube and cube 2 on the floor beside are not
+        let small =
+            ObservedObject { position: Vec3::new(0.008, 0.0, 0.045), half_extents: Vec3::splat(0.01), footprint: Vec2::splat(0.01), ..cube_at(0.0, 0.0, 0.0) };
+        let obs = observation(vec![cube_at(0.0, 0.0, 0.0), small, cube_at(0.09, 0.0, 0.0)]);
+        let plan_of = |i: usize| grasp_of(&obs, &hand, &[&obs.objects[i]], 1, 0.0, Vec2::ZERO, CLEARANCE).0.plan;
+        assert!(covered(&obs, &[0], &plan_of(0)));
+        assert!(!covered(&obs, &[1], &plan_of(1)));
+        assert!(!covered(&obs, &[2], &plan_of(2)));
+        // and the plan for one object takes the small cube or cube 2, not cube 0 under it
+        let plan = SinglePick.plan(&obs, &hand, 1).unwrap();
+        assert!(plan.feasible && plan.position.truncate().length() > 0.004, "{plan:?}");
     }
 
     #[test]
