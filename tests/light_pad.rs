@@ -7,8 +7,13 @@
 //! effective mass, so it settles at an overlap of about F / (m_eff w^2) (w: `contact_hertz`):
 //! 0.47 mm with a 1 kg pad, 0.86 mm with 100 g, and the 10 g pad (8 g against the cube) sinks
 //! through the cube to the wall. More sub-steps do not change it (4 to 32: the same overlaps;
-//! the 10 g pad still goes through). What would: a contact stiffness that does not fall with the
-//! pair's mass, or the hand's joints and contacts solved together.
+//! the 10 g pad still goes through). A floor on a pair's stiffness in N/m does pass it, but not
+//! as a global rule: 5e5 N/m (the hertz a pair needs for it, up to 2000 Hz) held the pad to
+//! 0.34 mm and still for both carriages, and shook a stack of ten 35 mm cubes by 1.07 mm and
+//! kept a settled pile of 100 awake (`tests/physics_piles.rs`: their pairs went from 300 to about
+//! 770 Hz); 2.5e5 N/m left 0.63 mm. What remains: a stiffer contact for the hands' links
+//! alone (they are driven by motors, not loaded by gravity), or the hand's joints and
+//! contacts solved together.
 
 mod common;
 
