@@ -5,7 +5,7 @@
 //! "Spread 120 degrees" is read as the three fingers standing 120 degrees apart, a tripod: 60
 //! degrees of this model's spread joint (`BARRETT_PAPER_SPREAD`; at 120 degrees of the joint
 //! fingers 1 and 2 would close towards finger 3's side). Where the routine closes is planned,
-//! as the lab's code had no camera: the set (one object, or a top-layer object and its p - 1
+//! as the lab's code had no camera: the set (one object, or any object and its p - 1
 //! nearest neighbours) is centred where the three closing lines meet (or up to 10 mm off it,
 //! for room from the walls), the fingertips stand equally far from there
 //! (`hands::Opening::Tripod`), 12 or 7 mm clear of the set along each finger, and of 24 turns

@@ -7,8 +7,8 @@
 //!
 //! To pick p objects the planner takes every object as a seed (the highest first) with its
 //! p - 1 nearest neighbours in the plane (a set under another object is infeasible: the palm
-//! and fingers would meet that one first), lays the closing axis along their principal direction, and keeps the
-//! candidate whose set spans the least, fits the opening and sweeps in exactly p. The TCP
+//! and fingers would meet that one first), lays the closing axis along their principal
+//! direction, and keeps the candidate whose set spans the least, fits the opening and sweeps in exactly p. The TCP
 //! goes to the set's centre in the plane, 0.3 half-heights above the set's mean centre (the
 //! fingertips then stop short of the layer below), never lower than the fingertips allow
 //! above the floor.
@@ -238,8 +238,8 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
-/// feasible, then clear of the walls, then with nothing over the set, then (taking several) sweeping in the target count, then
-/// landing least deep on objects under its fingers. Ranking the count before the landing
+/// feasible, then clear of the walls, then with nothing over the set, then (taking several)
+/// sweeping in the target count, then landing least deep on objects under its fingers. Ranking the count before the landing
 /// among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
 /// (`probe trial robotiq_2f85 cube_m_s pile opo 2 20`, `--seeds test` and not; 8 and 2 before), on
 /// surfaces 19 and 17 (18, 17); for single picks it cost the Barrett 3 of 40 on 12 cubes.
