@@ -303,12 +303,37 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
             for across in MULTI_SHIFTS_ACROSS {
                 let (c, span) = grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::new(0.0, across), clearance);
                 let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
-                out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned));
+                let yaw = base + turn.to_radians();
+                let lengthwise = if along_a_long_axis(set, Vec2::new(yaw.cos(), yaw.sin())) { LENGTHWISE_COST } else { 0.0 };
+                out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned + lengthwise));
             }
         }
     }
     out
 }
+
+/// Whether the closing axis (unit `axis`) runs within `LENGTHWISE_TURN` of the long axis of
+/// an elongated member of `set` (its footprint `ELONGATED` times longer than wide): objects
+/// held end to end meet on their narrow ends and buckle out between the pads.
+fn along_a_long_axis(set: &[&ObservedObject], axis: Vec2) -> bool {
+    set.iter().any(|o| {
+        let (long, short) = (o.footprint.x.max(o.footprint.y), o.footprint.x.min(o.footprint.y));
+        // the footprint's x runs along its yaw
+        let long_axis = if o.footprint.x >= o.footprint.y { Vec2::from_angle(o.yaw) } else { Vec2::from_angle(o.yaw).perp() };
+        long > ELONGATED * short && axis.dot(long_axis).abs() > LENGTHWISE_TURN.to_radians().cos()
+    })
+}
+
+/// a footprint this many times longer than wide is elongated
+const ELONGATED: f32 = 1.2;
+/// how near an elongated object's long axis a closing axis counts as along it [deg]
+const LENGTHWISE_TURN: f32 = 30.0;
+/// what a multi-object grasp along an elongated member's long axis costs beyond its span [m]:
+/// more than spans differ, so among equally ranked plans one across every long axis wins.
+/// Robotiq exactly two on 12-object surfaces, 40 trials (`medium_opo.toml` with `trials = 40`):
+/// cones 11 to 16, ellipsoids 18 to 19, cuboids and cylinders unchanged; from piles cones 12
+/// to 13, the others within one
+const LENGTHWISE_COST: f32 = 0.05;
 
 /// turns of a multi-object grasp's closing axis off the set's line [deg]: a few degrees keep
 /// the row between the pads and may take a finger off a neighbour's corner
@@ -493,6 +518,25 @@ mod tests {
         let plan = SinglePick.plan(&obs, &hand, 1).unwrap();
         assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
         assert!((plan.position.truncate() - Vec2::new(0.09, 0.0)).length() < 0.02, "not cube 2: {plan:?}");
+    }
+
+    #[test]
+    fn two_elongated_objects_are_taken_side_by_side_not_end_to_end() {
+        let hand = hand("robotiq_2f85");
+        // 20 x 10 mm footprints, long axes along x: object 1 lies end to end with object 0
+        // (a 41 mm row), object 2 beside it (a 42 mm row across their long axes)
+        let bar = |x: f32, y: f32| ObservedObject {
+            position: Vec3::new(x, y, 0.005),
+            half_extents: Vec3::new(0.01, 0.005, 0.005),
+            footprint: Vec2::new(0.01, 0.005),
+            ..cube_at(x, y, 0.0)
+        };
+        let obs = observation(vec![bar(0.0, 0.0), bar(0.021, 0.0), bar(0.0, 0.032)]);
+        let axis = |plan: &GraspPlan| Vec2::from_angle(plan.yaw);
+        assert!(along_a_long_axis(&[&obs.objects[0]], Vec2::X) && !along_a_long_axis(&[&obs.objects[0]], Vec2::Y));
+        let plan = TopDown.plan(&obs, &hand, 2).unwrap();
+        assert!(plan.feasible && plan.predicted == 2, "{plan:?}");
+        assert!(axis(&plan).dot(Vec2::Y).abs() > 0.9, "closes along {:?}, the long axes: {plan:?}", axis(&plan));
     }
 
     #[test]
