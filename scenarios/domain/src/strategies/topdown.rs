@@ -330,9 +330,9 @@ const ELONGATED: f32 = 1.2;
 const LENGTHWISE_TURN: f32 = 30.0;
 /// what a multi-object grasp along an elongated member's long axis costs beyond its span [m]:
 /// more than spans differ, so among equally ranked plans one across every long axis wins.
-/// Robotiq exactly two on 12-object surfaces, 40 trials (`medium_opo.toml` with `trials = 40`):
-/// cones 11 to 16, ellipsoids 18 to 19, cuboids and cylinders unchanged; from piles cones 12
-/// to 13, the others within one
+/// Robotiq exactly two on 12-object surfaces, 40 trials (`medium_opo.toml` cut to the Robotiq,
+/// OPO p = 2, cone, ellipsoid, cuboid and cylinder, `trials = 40`): cones 11 to 16, ellipsoids
+/// 18 to 19, cuboids and cylinders unchanged; from piles cones 12 to 13, the others within one
 const LENGTHWISE_COST: f32 = 0.05;
 
 /// turns of a multi-object grasp's closing axis off the set's line [deg]: a few degrees keep
