@@ -8,10 +8,10 @@
 //! To pick p objects the planner takes every object as a seed (the highest first) with its
 //! p - 1 nearest neighbours in the plane (a set under another object is infeasible: the palm
 //! and fingers would meet that one first), lays the closing axis along their principal
-//! direction, and keeps the candidate whose set spans the least, fits the opening and sweeps in exactly p. The TCP
-//! goes to the set's centre in the plane, 0.3 half-heights above the set's mean centre (the
-//! fingertips then stop short of the layer below), never lower than the fingertips allow
-//! above the floor.
+//! direction, and keeps the candidate whose set spans the least, fits the opening and sweeps
+//! in exactly p. The TCP goes to the set's centre in the plane, 0.3 half-heights above the
+//! set's mean centre (the fingertips then stop short of the layer below), never lower than
+//! the fingertips allow above the floor.
 //!
 //! A single pick also turns the closing axis up to 15 degrees off the object's faces, shifts
 //! the grasp centre along and across it and opens with 12, 7 or 4 mm to spare each side, and
@@ -57,17 +57,20 @@ fn seeds(obs: &Observation) -> Vec<usize> {
     all
 }
 
-/// Whether an object other than `set` lies over the set grasped by `plan`: its centre within
-/// half the opening of the set's centre in the plane and its top above the set's highest,
-/// where the descending palm and fingers would meet it before the set. Objects beside the
-/// opening are the landing check's.
-fn covered(obs: &Observation, set: &[usize], plan: &GraspPlan) -> bool {
-    let set_top = set.iter().map(|&i| obs.objects[i].top()).fold(f32::MIN, f32::max);
-    let centre = set.iter().map(|&i| obs.objects[i].position.truncate()).sum::<Vec2>() / set.len() as f32;
+/// How near the set's centre in the plane the nearest object over it stands: an object other
+/// than the set's `members` whose top is above the set's highest, where the descending palm
+/// and fingers would meet it before the set (infinite when there is none) [m]. A grasp is
+/// covered when that object lies within half its opening; objects beside the opening are the
+/// landing check's.
+fn cover_distance(obs: &Observation, members: &[usize], set: &[&ObservedObject]) -> f32 {
+    let set_top = set.iter().map(|o| o.top()).fold(f32::MIN, f32::max);
+    let centre = centroid(set);
     (0..obs.objects.len())
-        .filter(|i| !set.contains(i))
+        .filter(|i| !members.contains(i))
         .map(|i| &obs.objects[i])
-        .any(|o| o.top() > set_top + COVER_MARGIN && (o.position.truncate() - centre).length() < 0.5 * plan.opening)
+        .filter(|o| o.top() > set_top + COVER_MARGIN)
+        .map(|o| (o.position.truncate() - centre).length())
+        .fold(f32::INFINITY, f32::min)
 }
 
 /// how far above a set's top another object over it must reach to cover it [m]: the pose
@@ -184,13 +187,12 @@ fn extent(set: &[&ObservedObject], centre2: Vec2, axis: Vec2) -> (f32, f32) {
     })
 }
 
-/// A candidate grasp with what ranking it needs: whether the open fingers clear the walls,
-/// how deep they land on other objects and whether another object lies over the set.
+/// A candidate grasp with what ranking it needs: whether the open fingers clear the walls
+/// and how deep they land on other objects.
 pub(super) struct Candidate {
     pub plan: GraspPlan,
     pub walls_ok: bool,
     pub landing: f32,
-    pub covered: bool,
 }
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
@@ -234,13 +236,13 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    (Candidate { plan, walls_ok, landing, covered: false }, span)
+    (Candidate { plan, walls_ok, landing }, span)
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
-/// feasible, then clear of the walls, then with nothing over the set, then (taking several)
-/// sweeping in the target count, then landing least deep on objects under its fingers. Ranking the count before the landing
-/// among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
+/// feasible, then clear of the walls, then with nothing over the set (`covered`), then (taking
+/// several) sweeping in the target count, then landing least deep on objects under its
+/// fingers. Ranking the count before the landing among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
 /// (`probe trial robotiq_2f85 cube_m_s pile opo 2 20`, `--seeds test` and not; 8 and 2 before), on
 /// surfaces 19 and 17 (18, 17); for single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
@@ -250,9 +252,9 @@ struct Rank(bool, bool, bool, bool, bool, f32);
 /// (the wider clearance, the line itself) wins
 const LANDING_STEP: f32 = 0.005;
 
-fn rank(obs: &Observation, c: &Candidate, p: u32) -> Rank {
+fn rank(obs: &Observation, c: &Candidate, covered: bool, p: u32) -> Rank {
     let landing = if p == 1 { c.landing } else { (c.landing / LANDING_STEP).ceil() };
-    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !c.covered, p == 1 || c.plan.predicted == p, -landing)
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !covered, p == 1 || c.plan.predicted == p, -landing)
 }
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
@@ -299,12 +301,12 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     }
     let mut out = Vec::new();
     for turn in both_ways(hand, &MULTI_TURNS) {
+        let yaw = base + turn.to_radians();
+        let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
+        let lengthwise = if along_a_long_axis(set, Vec2::from_angle(yaw)) { LENGTHWISE_COST } else { 0.0 };
         for clearance in MULTI_CLEARANCES {
             for across in MULTI_SHIFTS_ACROSS {
-                let (c, span) = grasp_of(obs, hand, set, p, base + turn.to_radians(), Vec2::new(0.0, across), clearance);
-                let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
-                let yaw = base + turn.to_radians();
-                let lengthwise = if along_a_long_axis(set, Vec2::new(yaw.cos(), yaw.sin())) { LENGTHWISE_COST } else { 0.0 };
+                let (c, span) = grasp_of(obs, hand, set, p, yaw, Vec2::new(0.0, across), clearance);
                 out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned + lengthwise));
             }
         }
@@ -406,10 +408,11 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
         for chosen in choices(others.len(), p as usize - 1) {
             let members: Vec<usize> = std::iter::once(seed).chain(chosen.iter().map(|&k| others[k])).collect();
             let set: Vec<&ObservedObject> = members.iter().map(|&i| &obs.objects[i]).collect();
+            let cover = cover_distance(obs, &members, &set);
             for (mut c, cost) in candidates_of(obs, hand, &set, p) {
-                c.covered = covered(obs, &members, &c.plan);
-                c.plan.feasible &= !c.covered;
-                let mine = rank(obs, &c, p);
+                let covered = cover < 0.5 * c.plan.opening;
+                c.plan.feasible &= !covered;
+                let mine = rank(obs, &c, covered, p);
                 if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                     best = Some((mine, c.plan, cost));
                 }
@@ -547,10 +550,13 @@ mod tests {
         let small =
             ObservedObject { position: Vec3::new(0.008, 0.0, 0.045), half_extents: Vec3::splat(0.01), footprint: Vec2::splat(0.01), ..cube_at(0.0, 0.0, 0.0) };
         let obs = observation(vec![cube_at(0.0, 0.0, 0.0), small, cube_at(0.09, 0.0, 0.0)]);
-        let plan_of = |i: usize| grasp_of(&obs, &hand, &[&obs.objects[i]], 1, 0.0, Vec2::ZERO, CLEARANCE).0.plan;
-        assert!(covered(&obs, &[0], &plan_of(0)));
-        assert!(!covered(&obs, &[1], &plan_of(1)));
-        assert!(!covered(&obs, &[2], &plan_of(2)));
+        let covered = |i: usize| {
+            let plan = grasp_of(&obs, &hand, &[&obs.objects[i]], 1, 0.0, Vec2::ZERO, CLEARANCE).0.plan;
+            cover_distance(&obs, &[i], &[&obs.objects[i]]) < 0.5 * plan.opening
+        };
+        assert!(covered(0));
+        assert!(!covered(1));
+        assert!(!covered(2));
         // and the plan for one object takes the small cube or cube 2, not cube 0 under it
         let plan = SinglePick.plan(&obs, &hand, 1).unwrap();
         assert!(plan.feasible && plan.position.truncate().length() > 0.004, "{plan:?}");
