@@ -64,19 +64,7 @@ fn press(pad_mass: f32, carriage_mass: f32, seconds: f32) -> Pressed {
             .with_mass(MassDef::Mass(pad_mass))
             .at(pad_at, Quat::IDENTITY),
     );
-    let along_x = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
-    let slide = b.add_joint(
-        JointDef::new(
-            "slide",
-            JointKind::Prismatic,
-            carriage,
-            pad,
-            Frame::new(Vec3::new(pad_at.x + 0.05, 0.0, -0.035), along_x),
-            Frame::new(Vec3::ZERO, along_x),
-        )
-        .with_motor(PRESS)
-        .with_limits(-0.05, 0.05),
-    );
+    let slide = b.add_joint(slide_along_x(carriage, pad, Vec3::new(pad_at.x + 0.05, 0.0, -0.035), Vec3::ZERO, PRESS, 0.05));
     let block = b.add_body(
         BodyDef::new("cube", BodyKind::Dynamic, cube(HALF_CUBE))
             .with_material(m)

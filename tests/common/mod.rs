@@ -57,6 +57,14 @@ pub fn steps_for(seconds: f32) -> usize {
     (seconds / 0.002).round() as usize
 }
 
+/// A prismatic joint "slide" from `a` to `b` along world x, anchored at `at_a` and `at_b` in
+/// their frames, its motor capped at `motor_cap` [N] and its travel limited to +-`limit` [m].
+pub fn slide_along_x(a: u32, b: u32, at_a: Vec3, at_b: Vec3, motor_cap: f32, limit: f32) -> JointDef {
+    // frame z onto world x
+    let along_x = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+    JointDef::new("slide", JointKind::Prismatic, a, b, Frame::new(at_a, along_x), Frame::new(at_b, along_x)).with_motor(motor_cap).with_limits(-limit, limit)
+}
+
 /// A block on a frictionless floor pushed along +x by a pusher on a prismatic joint (motor
 /// capped at `motor_cap`, limits +-0.2) into a static wall. The slide reads 0.1 at the start;
 /// the pusher meets the block at 0.1625 and the block meets the wall at 0.19. Returns the
@@ -79,20 +87,7 @@ pub fn piston(motor_cap: f32, pusher_mass: f32, block_mass: f32) -> (World, u32,
             .with_mass(MassDef::Mass(pusher_mass))
             .at(Vec3::new(-0.05, 0.0, 0.021), Quat::IDENTITY),
     );
-    // slide along world x: frame z onto x
-    let along_x = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
-    let j = b.add_joint(
-        JointDef::new(
-            "slide",
-            JointKind::Prismatic,
-            base,
-            pusher,
-            Frame::new(Vec3::new(0.0, 0.0, -0.179), along_x),
-            Frame::new(Vec3::new(0.05, 0.0, 0.0), along_x),
-        )
-        .with_motor(motor_cap)
-        .with_limits(-0.2, 0.2),
-    );
+    let j = b.add_joint(slide_along_x(base, pusher, Vec3::new(0.0, 0.0, -0.179), Vec3::new(0.05, 0.0, 0.0), motor_cap, 0.2));
     let block = b.add_body(
         BodyDef::new("block", BodyKind::Dynamic, cube(0.0175))
             .with_material(m)
