@@ -7,7 +7,8 @@ when it is installed) and checks column names, types and row counts.
 The expected columns come from README.md's schema section, which a Rust test keeps equal to
 the table declarations (scenarios/src/output/sweep_tables.rs), so this script cannot drift
 from the code. Row counts: `trials` has the manifest's trial count, with unique trial ids;
-`rounds` has sum(trials.rounds) rows; `summary` one row per cell. Exits 1 on the first
+`rounds` has sum(trials.rounds) rows; `summary` one row per cell; `observations` (a sweep
+with `[record]`) one row per round, with the same (trial_id, round) keys. Exits 1 on the first
 mismatch, printing what differs.
 """
 
@@ -33,6 +34,15 @@ ARROW_TYPES = {
     "bool": pa.bool_(),
     "utf8": pa.string(),
     "list<uint32>": pa.list_(pa.field("item", pa.uint32(), nullable=False)),
+    "list<uint16>": pa.list_(pa.field("item", pa.uint16(), nullable=False)),
+    "list<float32>": pa.list_(pa.field("item", pa.float32(), nullable=False)),
+    "list<pose>": pa.list_(
+        pa.field(
+            "item",
+            pa.struct([pa.field("id", pa.uint32(), nullable=False)] + [pa.field(c, pa.float32(), nullable=False) for c in ("x", "y", "z", "qx", "qy", "qz", "qw")]),
+            nullable=False,
+        )
+    ),
 }
 POLARS_TYPES = {
     "uint64": pl.UInt64,
@@ -44,6 +54,9 @@ POLARS_TYPES = {
     "bool": pl.Boolean,
     "utf8": pl.String,
     "list<uint32>": pl.List(pl.UInt32),
+    "list<uint16>": pl.List(pl.UInt16),
+    "list<float32>": pl.List(pl.Float32),
+    "list<pose>": pl.List(pl.Struct({"id": pl.UInt32, **{c: pl.Float32 for c in ("x", "y", "z", "qx", "qy", "qz", "qw")}})),
 }
 
 
@@ -67,7 +80,7 @@ def declared_columns():
         row = re.match(r"\| `(\w+)` \| ([\w<>]+) \|", line)
         if row and current:
             tables[current].append((row.group(1), row.group(2)))
-    if set(tables) != {"trials", "rounds", "summary"}:
+    if set(tables) != {"trials", "rounds", "observations", "summary"}:
         fail(f"README schema section has tables {sorted(tables)}")
     return tables
 
@@ -121,6 +134,13 @@ def main():
             cells = len({i // 1_000_000 for i in ids})
     if counts["rounds"] != rounds_expected:
         fail(f"pyarrow rounds: {counts['rounds']} rows, trials say {rounds_expected}")
+    recorded = (out / "observations").is_dir()
+    if recorded:
+        dataset = ds.dataset(out / "observations", format="parquet", partitioning="hive")
+        check_arrow_schema("pyarrow observations", dataset.schema, declared["observations"], extra=("shard",))
+        keys = lambda name: sorted(zip(*(ds.dataset(out / name, format="parquet", partitioning="hive").to_table(columns=["trial_id", "round"]).column(c).to_pylist() for c in ("trial_id", "round"))))
+        if keys("observations") != keys("rounds"):
+            fail("pyarrow observations: not exactly one row per round of the rounds table")
     summary = pq.read_table(out / "summary.parquet")
     check_arrow_schema("pyarrow summary", summary.schema, declared["summary"])
     if summary.num_rows != cells:
@@ -131,7 +151,7 @@ def main():
             fail(f"trials parts lack the {key.decode()} metadata")
 
     # polars: the same, through hive-partitioned globs
-    for table, expected_rows in (("trials", total), ("rounds", rounds_expected)):
+    for table, expected_rows in (("trials", total), ("rounds", rounds_expected)) + ((("observations", rounds_expected),) if recorded else ()):
         frame = pl.read_parquet(str(out / table / "**" / "*.parquet"), hive_partitioning=True)
         check_polars_schema(f"polars {table}", frame, declared[table], extra=("shard",))
         if frame.height != expected_rows:
@@ -152,7 +172,7 @@ def main():
             fail(f"duckdb trials: {n} rows, expected {total}")
 
     print(
-        f"check_tables: {out}: trials {total} rows, rounds {rounds_expected} rows, summary {cells} rows in {len(shards)} shard(s); "
+        f"check_tables: {out}: trials {total} rows, rounds {rounds_expected} rows{', observations as many' if recorded else ''}, summary {cells} rows in {len(shards)} shard(s); "
         f"columns and types as declared; read by pyarrow {pa.__version__}, polars {pl.__version__}" + (", duckdb" if duckdb else "")
     )
 

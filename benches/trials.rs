@@ -34,6 +34,7 @@ fn specs(hand: &str, protocol: Protocol, scenario: Scenario, target: u32, trials
             seed: 99 + trial as u64,
             scene_seed: scene_seed(5, "cube_m_s", scenario, trial),
             params: params.clone(),
+            record: Default::default(),
         })
         .collect()
 }

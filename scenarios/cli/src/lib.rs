@@ -282,9 +282,15 @@ fn print_report(sweep: &Sweep, options: &sweep::RunOptions, r: &RunReport) {
     if let Some(kb) = peak_rss_kib() {
         println!("peak resident memory {:.1} MiB", kb as f64 / 1024.0);
     }
+    // a recorded sweep writes its observations beside the rounds
+    let observations = |partition: &str| if sweep.record.any() { format!(", {dir}/observations{partition}") } else { String::new() };
     match &r.summary {
-        Some(path) => println!("wrote {dir}/trials, {dir}/rounds and {}; `mog report {dir}` prints the metrics", path.display()),
-        None => println!("wrote {dir}/trials/shard={k} and {dir}/rounds/shard={k}; the summary is written when every shard is done", k = options.shard.k),
+        Some(path) => println!("wrote {dir}/trials, {dir}/rounds{} and {}; `mog report {dir}` prints the metrics", observations(""), path.display()),
+        None => println!(
+            "wrote {dir}/trials/shard={k}, {dir}/rounds/shard={k}{}; the summary is written when every shard is done",
+            observations(&format!("/shard={}", options.shard.k)),
+            k = options.shard.k
+        ),
     }
 }
 

@@ -11,6 +11,7 @@ pub mod metrics;
 pub mod objects;
 pub mod params;
 pub mod protocols;
+pub mod recording;
 pub mod rng;
 pub mod scenes;
 pub mod strategies;

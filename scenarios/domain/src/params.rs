@@ -48,6 +48,14 @@ pub struct TrialParams {
     /// the angle between the Barrett's fingers 1 and 2 in the lab routine's pre-grasp [deg]
     pub paper_spread: Option<f64>,
     pub approach: Option<Approach>,
+    /// perturb each executed grasp for datasets (`strategies::Explore`)
+    pub explore: Option<bool>,
+    /// exploration's standard deviation of the grasp position [m]
+    pub explore_position: Option<f64>,
+    /// exploration's standard deviation of the grasp yaw [rad]
+    pub explore_yaw: Option<f64>,
+    /// exploration's standard deviation of the opening [m]
+    pub explore_opening: Option<f64>,
 }
 
 /// The parts of `TrialParams` a cell's built model depends on, as bits (a map key).
@@ -122,10 +130,18 @@ pub enum Setting {
     /// how the arm comes down to the grasp: "direct" (to the planned depth, whatever it
     /// meets) or "guarded" (stops once the objects push back with the arm's `guard_force`)
     Approach,
+    /// perturb every executed grasp (datasets): true or false
+    Explore,
+    /// exploration's standard deviation of the grasp position in x and y [m]
+    ExplorePosition,
+    /// exploration's standard deviation of the grasp yaw [rad]
+    ExploreYaw,
+    /// exploration's standard deviation of the opening [m]
+    ExploreOpening,
 }
 
 impl Setting {
-    pub const ALL: [Setting; 15] = [
+    pub const ALL: [Setting; 19] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -141,6 +157,10 @@ impl Setting {
         Setting::BinDepth,
         Setting::BinWallHeight,
         Setting::Approach,
+        Setting::Explore,
+        Setting::ExplorePosition,
+        Setting::ExploreYaw,
+        Setting::ExploreOpening,
     ];
 
     pub fn name(self) -> &'static str {
@@ -160,6 +180,10 @@ impl Setting {
             Setting::BinDepth => "bin_depth",
             Setting::BinWallHeight => "bin_wall_height",
             Setting::Approach => "approach",
+            Setting::Explore => "explore",
+            Setting::ExplorePosition => "explore_position",
+            Setting::ExploreYaw => "explore_yaw",
+            Setting::ExploreOpening => "explore_opening",
         }
     }
 
@@ -205,6 +229,12 @@ impl Setting {
             Setting::Approach => {
                 "how the arm comes down to the grasp: \"direct\" (default: to the planned depth, whatever it meets) or \"guarded\" (the arm's force-limited move: it stops once the objects push the hand back up with the arm's guard_force, data/hands/*.toml)"
             }
+            Setting::Explore => {
+                "true: every executed grasp is the plan with Gaussian errors on its x, y, yaw and opening, seeded per round, so datasets hold failures too (default false; rounds keep the plan in plan_x .. plan_aperture)"
+            }
+            Setting::ExplorePosition => "with explore: standard deviation of the grasp's x and y [m], >= 0 (default 0.005)",
+            Setting::ExploreYaw => "with explore: standard deviation of the grasp's yaw [rad], >= 0 (default 0.1745, 10 degrees)",
+            Setting::ExploreOpening => "with explore: standard deviation of the opening [m], >= 0 (default 0.005; SoftHand-2's pre-shape is kept)",
         }
     }
 }
@@ -228,6 +258,10 @@ pub enum SettingValue {
     BinDepth(f64),
     BinWallHeight(f64),
     Approach(Approach),
+    Explore(bool),
+    ExplorePosition(f64),
+    ExploreYaw(f64),
+    ExploreOpening(f64),
 }
 
 impl SettingValue {
@@ -248,6 +282,10 @@ impl SettingValue {
             SettingValue::BinDepth(_) => Setting::BinDepth,
             SettingValue::BinWallHeight(_) => Setting::BinWallHeight,
             SettingValue::Approach(_) => Setting::Approach,
+            SettingValue::Explore(_) => Setting::Explore,
+            SettingValue::ExplorePosition(_) => Setting::ExplorePosition,
+            SettingValue::ExploreYaw(_) => Setting::ExploreYaw,
+            SettingValue::ExploreOpening(_) => Setting::ExploreOpening,
         }
     }
 
@@ -262,9 +300,12 @@ impl SettingValue {
             | SettingValue::PaperSpread(x)
             | SettingValue::BinWidth(x)
             | SettingValue::BinDepth(x)
-            | SettingValue::BinWallHeight(x) => Some(x),
+            | SettingValue::BinWallHeight(x)
+            | SettingValue::ExplorePosition(x)
+            | SettingValue::ExploreYaw(x)
+            | SettingValue::ExploreOpening(x) => Some(x),
             SettingValue::NObjects(n) | SettingValue::RoundLimit(n) => Some(n as f64),
-            SettingValue::Counting(_) | SettingValue::Observation(_) | SettingValue::Strategy(_) | SettingValue::Approach(_) => None,
+            SettingValue::Counting(_) | SettingValue::Observation(_) | SettingValue::Strategy(_) | SettingValue::Approach(_) | SettingValue::Explore(_) => None,
         }
     }
 
@@ -276,6 +317,7 @@ impl SettingValue {
             SettingValue::Observation(w) => w.name().to_string(),
             SettingValue::Strategy(w) => w.name().to_string(),
             SettingValue::Approach(w) => w.name().to_string(),
+            SettingValue::Explore(on) => on.to_string(),
             numeric => numeric.number().map(|x| x.to_string()).unwrap_or_default(),
         }
     }
@@ -306,6 +348,10 @@ impl TrialParams {
             SettingValue::Strategy(w) => self.strategy = Some(w),
             SettingValue::PaperSpread(x) => self.paper_spread = Some(x),
             SettingValue::Approach(w) => self.approach = Some(w),
+            SettingValue::Explore(on) => self.explore = Some(on),
+            SettingValue::ExplorePosition(x) => self.explore_position = Some(x),
+            SettingValue::ExploreYaw(x) => self.explore_yaw = Some(x),
+            SettingValue::ExploreOpening(x) => self.explore_opening = Some(x),
         }
         self
     }
@@ -329,6 +375,10 @@ impl TrialParams {
             s.bin_depth.map(SettingValue::BinDepth),
             s.bin_wall_height.map(SettingValue::BinWallHeight),
             self.approach.map(SettingValue::Approach),
+            self.explore.map(SettingValue::Explore),
+            self.explore_position.map(SettingValue::ExplorePosition),
+            self.explore_yaw.map(SettingValue::ExploreYaw),
+            self.explore_opening.map(SettingValue::ExploreOpening),
         ]
         .into_iter()
         .flatten()
@@ -365,6 +415,10 @@ mod tests {
             SettingValue::BinDepth(0.25),
             SettingValue::BinWallHeight(0.12),
             SettingValue::Approach(Approach::Guarded),
+            SettingValue::Explore(true),
+            SettingValue::ExplorePosition(0.004),
+            SettingValue::ExploreYaw(0.2),
+            SettingValue::ExploreOpening(0.003),
         ];
         assert_eq!(values.map(|v| v.setting()), Setting::ALL);
         let params = values.iter().rev().fold(TrialParams::default(), |p, v| p.with(*v));

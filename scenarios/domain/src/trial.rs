@@ -7,6 +7,7 @@ use std::fmt;
 
 use crate::params::TrialParams;
 use crate::protocols::Counting;
+use crate::recording::{Recording, RoundObservation};
 use crate::strategies::ObservationKind;
 
 /// The three protocols of SPEC section 2.
@@ -83,6 +84,9 @@ pub struct TrialSpec {
     /// settled scene is shared by all of them)
     pub scene_seed: u64,
     pub params: TrialParams,
+    /// what the trial records for datasets beyond its records' fields (the sweep's
+    /// `[record]`); it changes nothing the trial does
+    pub record: Recording,
 }
 
 /// The scene seed of trial `trial` of an (object, scenario) in a sweep seeded `sweep_seed`.
@@ -280,6 +284,17 @@ pub struct RoundRecord {
     pub grasp_depth: f64,
     /// the largest upward force the objects put on the hand during the descent [N]
     pub approach_force: f64,
+    /// the grasp as the strategy planned it, before `explore` perturbed it (the same as `x`,
+    /// `y`, `yaw`, `aperture` without exploration): TCP x [m]
+    pub plan_x: f64,
+    /// planned TCP y [m]
+    pub plan_y: f64,
+    /// planned yaw [rad]
+    pub plan_yaw: f64,
+    /// planned aperture [m] or pre-shape
+    pub plan_aperture: f64,
+    /// what the round saw and felt, when the trial records it (`TrialSpec::record`)
+    pub observation: Option<Box<RoundObservation>>,
 }
 
 /// One trial's result. Multi-round trials sum their times.

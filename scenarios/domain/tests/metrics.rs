@@ -32,6 +32,11 @@ fn round(p: u32, q: u32, t_opo: f64, t_transfer: f64) -> RoundRecord {
         held: (0..q).collect(),
         grasp_depth: 0.0,
         approach_force: 0.0,
+        plan_x: 0.0,
+        plan_y: 0.0,
+        plan_yaw: 0.0,
+        plan_aperture: 0.0,
+        observation: None,
     }
 }
 
@@ -42,7 +47,15 @@ fn trial(cell: &CellKey, i: u32, rounds: Vec<RoundRecord>, success: bool, feasib
     let t_opo: f64 = rounds.iter().map(|r| r.t_opo).sum();
     let t_transfer: f64 = rounds.iter().map(|r| r.t_transfer).sum();
     TrialRecord {
-        spec: TrialSpec { trial_id: i as u64, cell: cell.clone(), trial: i, seed: i as u64, scene_seed: i as u64, params: Default::default() },
+        spec: TrialSpec {
+            trial_id: i as u64,
+            cell: cell.clone(),
+            trial: i,
+            seed: i as u64,
+            scene_seed: i as u64,
+            params: Default::default(),
+            record: Default::default(),
+        },
         strategy: "test",
         counting: Counting::Supported,
         observation: ObservationKind::Poses,

@@ -234,6 +234,7 @@ fn trial(hand: &str, object: &str, scenario: Scenario, target: u32, trial: u32, 
         seed: 0xdee9 + trial as u64,
         scene_seed: scene_seed(13, object, scenario, trial),
         params,
+        record: Default::default(),
     }
 }
 

@@ -16,6 +16,7 @@ fn spec(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target
         seed: 0x5eed + trial as u64,
         scene_seed: scene_seed(11, object, scenario, trial),
         params: TrialParams::default(),
+        record: Default::default(),
     }
 }
 

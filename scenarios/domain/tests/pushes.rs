@@ -20,6 +20,7 @@ fn spec(trial: u32) -> TrialSpec {
         seed: 77 + trial as u64,
         scene_seed: scene_seed(5, &object, Scenario::Surface, trial),
         params: TrialParams::of(&[SettingValue::NObjects(2), SettingValue::BinWidth(0.6), SettingValue::BinDepth(0.4)]),
+        record: Default::default(),
     }
 }
 

@@ -9,10 +9,12 @@
 
 mod count;
 mod failure;
+mod record;
 mod round;
 mod world;
 
 pub use count::{held, Counting};
+pub use record::Look;
 pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
@@ -26,6 +28,7 @@ use crate::camera::DepthCamera;
 use crate::hands::HandParams;
 use crate::objects::Catalogue;
 use crate::params::{ModelParamsKey, TrialParams, Word};
+use crate::recording::Bin;
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
 use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy, StrategyChoice};
@@ -57,6 +60,8 @@ pub struct TrialSettings {
     pub planner: Option<Planner>,
     /// how the arm comes down to the grasp
     pub approach: Approach,
+    /// the errors put on every executed grasp (`explore = true`); `None`: the plan as it is
+    pub explore: Option<strategies::Explore>,
 }
 
 /// A user's planner, shared by every trial that runs it; trials compare equal when they
@@ -106,6 +111,7 @@ impl Default for TrialSettings {
             strategy: StrategyChoice::Planned,
             paper_spread: strategies::BARRETT_PAPER_SPREAD,
             approach: Approach::Direct,
+            explore: None,
         }
     }
 }
@@ -150,6 +156,15 @@ impl TrialSettings {
         }
         if let Some(approach) = params.approach {
             self.approach = approach;
+        }
+        if params.explore == Some(true) {
+            let d = strategies::Explore::default();
+            let sd = |x: Option<f64>, default: f32| x.map_or(default, |x| x as f32);
+            self.explore = Some(strategies::Explore {
+                position: sd(params.explore_position, d.position),
+                yaw: sd(params.explore_yaw, d.yaw),
+                opening: sd(params.explore_opening, d.opening),
+            });
         }
         self
     }
@@ -278,6 +293,9 @@ impl TrialContext {
         let physics_before = ws.times();
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
         world.guarded = settings.approach == Approach::Guarded;
+        world.explore = settings.explore;
+        world.recording = spec.record;
+        world.seed = spec.seed;
         let mut rng = Rng::new(spec.seed);
         let outcome = match spec.cell.protocol {
             Protocol::Opo => run_opo(&mut world, spec, &settings, &env, &mut rng, &mut record),
@@ -341,20 +359,23 @@ fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &m
     let layout = &world.shared.layout;
     let bin = if from_target { &layout.target } else { &layout.source };
     let first = world.objects().first();
-    match (settings.observation, first) {
+    let (width, height) = settings.camera_resolution;
+    let camera = DepthCamera::over(bin).with_resolution(width, height).with_noise(settings.camera_noise);
+    let (observation, image) = match (settings.observation, first) {
         (ObservationKind::Depth, Some(&first)) => {
             // the camera over the bin sees the scene's bodies, not the hand waiting above it;
             // its noise draws from a stream of its own
-            let (width, height) = settings.camera_resolution;
-            let camera = DepthCamera::over(bin).with_resolution(width, height).with_noise(settings.camera_noise);
             let scene = world.shared.scene.range();
             let image = camera.render_filtered(world.model(), &world.state, |b| scene.contains(&b), &mut Rng::new(rng.next_u64()));
             // the robot knows which object type it picks
             let hint = ObjectHint::of(&world.model().body_shape()[first as usize].def);
-            perceive(&image, &camera, bin, hint)
+            (perceive(&image, &camera, bin, hint), Some(image))
         }
-        _ => observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng),
-    }
+        _ => (observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng), None),
+    };
+    let which = if from_target { Bin::Target } else { Bin::Source };
+    record::keep_look(world, which, &observation, &camera, image.as_ref());
+    observation
 }
 
 /// Plans an OPO round over the source bin.

@@ -70,11 +70,17 @@ pub fn opo_round(
     let t0 = world.time();
     let planned = plan;
     world.phase = Phase::Approach;
-    let plan = &if plan.pushes.is_empty() {
+    let resolved = if plan.pushes.is_empty() {
         *plan
     } else {
         push_moves(world, env, plan.pushes.as_slice())?;
         GraspPlan { pushes: Pushes::NONE, ..relook(world, rng).unwrap_or(*plan) }
+    };
+    // what the strategy planned, and what the arm does (with `explore`, the plan perturbed)
+    let unperturbed = resolved;
+    let plan = &match world.explore {
+        Some(explore) => explore.perturb(&resolved, env, world.seed, round),
+        None => resolved,
     };
     let target = plan.position;
     // the TCP's yaw that lays the hand's closing axis along the plan's
@@ -139,6 +145,10 @@ pub fn opo_round(
     let landed = approach_force > guard;
     let stages = RoundStages { p, landed, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
 
+    let aperture = |plan: &GraspPlan| match env.opens_by {
+        OpensBy::Synergies => plan.preshape,
+        OpensBy::Aperture => plan.opening,
+    } as f64;
     let record = RoundRecord {
         round,
         p,
@@ -152,10 +162,7 @@ pub fn opo_round(
         y: target.y as f64,
         z: target.z as f64,
         yaw: plan.yaw as f64,
-        aperture: match env.opens_by {
-            OpensBy::Synergies => plan.preshape,
-            OpensBy::Aperture => plan.opening,
-        } as f64,
+        aperture: aperture(plan),
         grip_force: plan.force as f64,
         feasible: planned.feasible,
         pushes: planned.pushes.len() as u32,
@@ -164,6 +171,11 @@ pub fn opo_round(
         grasp_depth: grasp_depth as f64,
         approach_force: approach_force as f64,
         held: stages.after_hold,
+        plan_x: unperturbed.position.x as f64,
+        plan_y: unperturbed.position.y as f64,
+        plan_yaw: unperturbed.yaw as f64,
+        plan_aperture: aperture(&unperturbed),
+        observation: super::record::round_observation(world),
     };
     Ok(RoundOutcome { record, held: in_hand })
 }

@@ -3,7 +3,7 @@
 //! (hand, object, scenario, count, parameters) and shared by every trial of it; a trial starts
 //! from the settled scene of its scene seed, restored into a fresh state.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -11,8 +11,9 @@ use engine::step::StageTimes;
 use engine::{BodyId, Model, ModelBuilder, Quat, State, Vec3, Workspace};
 
 use crate::hands::{Grip, HandBodies, HandController, HandError, HandParams, HandStatus};
+use crate::recording::Recording;
 use crate::scenes::{Layout, SceneBodies, SettledScene};
-use crate::strategies::{GraspPlan, HandEnvelope, Observation, Strategy};
+use crate::strategies::{Explore, GraspPlan, HandEnvelope, Observation, Strategy};
 
 /// The collision group of the hand's links.
 pub const HAND_GROUP: u32 = 1;
@@ -150,6 +151,16 @@ pub struct TrialWorld<'a> {
     /// while `Some`, every object a hand link presses on in any step is added (sorted): what
     /// the fingers met during a close
     pub touched: Option<Vec<BodyId>>,
+    /// the trial's seed, for the streams a round derives from it (exploration, recorded images)
+    pub seed: u64,
+    /// what the rounds record for datasets
+    pub recording: Recording,
+    /// the errors put on every executed grasp, with the `explore` setting
+    pub explore: Option<Explore>,
+    /// the last look into a bin, while the trial records observations or images
+    pub last_look: RefCell<Option<super::record::Look>>,
+    /// looks taken so far
+    pub looks: Cell<u32>,
     last: HandStatus,
 }
 
@@ -172,6 +183,11 @@ impl<'a> TrialWorld<'a> {
             plan_wall: Cell::new(0.0),
             guarded: false,
             touched: None,
+            seed: 0,
+            recording: Recording::NONE,
+            explore: None,
+            last_look: RefCell::new(None),
+            looks: Cell::new(0),
             last,
         }
     }

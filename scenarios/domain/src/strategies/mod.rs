@@ -8,6 +8,7 @@
 
 mod barrett_paper;
 mod cluster_drag;
+mod explore;
 mod observe;
 mod perceive;
 #[cfg(test)]
@@ -16,6 +17,7 @@ mod topdown;
 
 pub use barrett_paper::{BarrettPaper, BARRETT_PAPER_SPREAD};
 pub use cluster_drag::{ClusterDrag, DRAG_AFTER};
+pub use explore::Explore;
 pub use observe::{observe, ObservationNoise};
 pub use perceive::{perceive, segment, ObjectHint, ObservationKind, Segment};
 pub use topdown::{SinglePick, TopDown};
@@ -28,6 +30,9 @@ use crate::trial::Scenario;
 /// One object as the robot sees it.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct ObservedObject {
+    /// which object: its index in the scene (0 .. n_objects) for a pose estimate; for the
+    /// depth camera, which cannot tell objects apart, the segment's number in the image
+    pub id: u32,
     /// centre [m]
     pub position: Vec3,
     pub rotation: Quat,
@@ -229,7 +234,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
 }
 
 /// A planned round.
-#[derive(Copy, Clone, Debug, PartialEq)]
+#[derive(Copy, Clone, Debug, Default, PartialEq)]
 pub struct GraspPlan {
     /// the strategy's answer: can it take exactly p here?
     pub feasible: bool,

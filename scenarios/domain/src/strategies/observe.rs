@@ -25,7 +25,7 @@ impl Default for ObservationNoise {
 /// The objects over `bin`'s floor, as seen with `noise`.
 pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, noise: ObservationNoise, rng: &mut Rng) -> Observation {
     let mut seen = Vec::new();
-    for &b in objects {
+    for (id, &b) in objects.iter().enumerate() {
         let i = b as usize;
         let position = state.body_position(model, b);
         if !bin.over_floor(position) || position.z > bin.wall_height + 0.3 {
@@ -41,7 +41,14 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
         let error = rng.gaussian(0.0, noise.yaw as f64) as f32;
         let yaw = footprint_yaw(rotation) + error;
         let footprint = model.body_shape()[i].world_half_extents(Quat::from_rotation_z(-yaw) * rotation).truncate();
-        seen.push(ObservedObject { position: position + jitter, rotation: Quat::from_rotation_z(error) * rotation, half_extents: half, yaw, footprint });
+        seen.push(ObservedObject {
+            id: id as u32,
+            position: position + jitter,
+            rotation: Quat::from_rotation_z(error) * rotation,
+            half_extents: half,
+            yaw,
+            footprint,
+        });
     }
     Observation {
         objects: seen,

@@ -594,12 +594,13 @@ pub fn segment(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Obj
 pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: ObjectHint) -> Observation {
     let objects = segment(image, camera, bin, hint)
         .into_iter()
-        .map(|s| {
+        .enumerate()
+        .map(|(id, s)| {
             let turn = Quat::from_rotation_z(s.yaw);
             let (c, sn) = (s.yaw.cos().abs(), s.yaw.sin().abs());
             let h = hint.half_extents;
             let half_extents = Vec3::new(c * h.x + sn * h.y, sn * h.x + c * h.y, h.z);
-            ObservedObject { position: s.centre, rotation: turn * hint.rest, half_extents, yaw: s.yaw, footprint: h.truncate() }
+            ObservedObject { id: id as u32, position: s.centre, rotation: turn * hint.rest, half_extents, yaw: s.yaw, footprint: h.truncate() }
         })
         .collect();
     Observation { objects, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: ObservationKind::Depth, missed: Vec::new() }

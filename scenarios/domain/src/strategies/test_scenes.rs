@@ -11,6 +11,7 @@ pub fn cube_at(x: f32, y: f32, yaw: f32) -> ObservedObject {
     let h = 0.0175;
     let (c, s) = (yaw.cos().abs(), yaw.sin().abs());
     ObservedObject {
+        id: 0,
         position: Vec3::new(x, y, h),
         rotation: Quat::from_rotation_z(yaw),
         half_extents: Vec3::new(h * (c + s), h * (c + s), h),

@@ -46,6 +46,7 @@ pub fn run(a: &[String], flags: &Flags) {
             scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
             // --set bin_width=0.6: settings as in `probe trial`
             params: flags.params(),
+            record: Default::default(),
         };
         let mut settings = TrialSettings::default().with_params(&spec.params);
         if let Ok(n) = flags.var("n") {

@@ -29,6 +29,7 @@ pub fn run(_args: &[String], flags: &Flags) {
             seed: 1000 + trial as u64 + sweep * 100000,
             scene_seed: scene_seed(sweep, &object, Scenario::Surface, trial),
             params: Default::default(),
+            record: Default::default(),
         };
         let mut settings = TrialSettings::default();
         settings.n_objects = n;

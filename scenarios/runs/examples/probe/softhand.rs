@@ -33,6 +33,7 @@ pub fn run(_args: &[String], flags: &Flags) {
             seed: 1000 + trial as u64,
             scene_seed: scene_seed(7, &object, Scenario::Surface, trial),
             params: Default::default(),
+            record: Default::default(),
         };
         let mut settings = TrialSettings::default();
         settings.n_objects = env(flags, "N", 1.0) as u32;

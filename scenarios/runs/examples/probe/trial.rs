@@ -30,6 +30,7 @@ pub fn run(a: &[String], flags: &Flags) {
             seed: seed0 + trial as u64,
             scene_seed: scene_seed(sweep_seed, &object, scenario, trial),
             params: params.clone(),
+            record: Default::default(),
         };
         let r = ctx.run(&spec, &mut ws);
         if r.success {

@@ -6,7 +6,8 @@
 //! - `writer`: `TableWriter<R>` writes any table in row groups of 64 Ki rows to a temporary
 //!   file, renamed into place by `finish`.
 //! - `tables`: the tables `mog scene run` writes (`trajectory`, `frames`, `joints`).
-//! - `sweep_tables`: the tables `mog run` writes (`trials`, `rounds`, `summary`).
+//! - `sweep_tables`: the tables `mog run` writes (`trials`, `rounds`, `summary`, and
+//!   `observations` for a sweep that records).
 //!
 //! Types, as users read them: times are float64 seconds; names utf8; poses, velocities and
 //! penetrations float32 (the engine's precision); energies float64 [J]; counts uint32. Every
@@ -22,7 +23,7 @@ mod table;
 mod tables;
 mod writer;
 
-pub use sweep_tables::{RoundRow, SummaryRow, TrialRow};
+pub use sweep_tables::{ObservationRow, RoundRow, SummaryRow, TrialRow};
 pub use table::{ColumnDef, ColumnType, ColumnValue, Record, TableDef};
 pub use tables::{FrameRow, JointRow, TrajectoryRow};
 pub use writer::{TableWriter, ROWS_PER_GROUP};
@@ -81,7 +82,7 @@ pub fn tables_markdown() -> String {
 /// The sweep tables in Markdown, generated from their declarations (the README's section on
 /// them is checked against this).
 pub fn sweep_tables_markdown() -> String {
-    [TrialRow::TABLE, RoundRow::TABLE, SummaryRow::TABLE].iter().map(|t| t.markdown()).collect::<Vec<_>>().join("\n")
+    [TrialRow::TABLE, RoundRow::TABLE, ObservationRow::TABLE, SummaryRow::TABLE].iter().map(|t| t.markdown()).collect::<Vec<_>>().join("\n")
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 
 use super::table::table;
 use scenarios::params::Word;
+use scenarios::recording::{ObjectPose, RoundObservation};
 use scenarios::trial::{RoundRecord, TrialRecord};
 
 table! {
@@ -121,6 +122,42 @@ table! {
         grasp_depth: f64 ["m"] = r.grasp_depth,
         /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach)
         approach_force: f64 ["N"] = r.approach_force,
+        /// the grasp as the strategy planned it, before the `explore` setting perturbed it: TCP world x (equal to `x` without exploration)
+        plan_x: f64 ["m"] = r.plan_x,
+        /// the planned TCP world y (equal to `y` without exploration)
+        plan_y: f64 ["m"] = r.plan_y,
+        /// the planned yaw (equal to `yaw` without exploration)
+        plan_yaw: f64 ["rad"] = r.plan_yaw,
+        /// the planned aperture or pre-shape (equal to `aperture` without exploration)
+        plan_aperture: f64 [""] = r.plan_aperture,
+    }
+}
+
+table! {
+    /// One row per OPO round of a sweep that records (`[record]` in the sweep file), in round order; join with `rounds` on (`trial_id`, `round`). A part the sweep does not record is an empty list (and `depth_width`, `depth_height` 0). Poses are world-frame shape-frame positions [m] and unit quaternions; the file metadata says which hand's joints and links the lists follow (`mogbench.hands`) and where each camera stood (`mogbench.cameras`).
+    pub struct ObservationRow in "observations" from (trial_id: u64, r: &RoundRecord, o: &RoundObservation) {
+        /// the trial this round belongs to
+        trial_id: u64 [""] = trial_id,
+        /// index of the round in its trial, from 0
+        round: u32 [""] = r.round,
+        /// the bin the round looked into: `source`, or `target` for an APT round returning excess objects
+        bin: &'static str [""] = o.bin.name(),
+        /// the objects as the strategy saw them before the grasp (`[record] observations`): pose estimates with their noise, or what the depth camera's segmentation found; `id` is the object's scene index for pose estimates and the segment's number for the depth camera
+        seen: Vec<ObjectPose> [""] = o.seen.clone(),
+        /// every object of the scene at the same moment, true poses, `id` its scene index (the ids of `rounds.held`) (`[record] observations`)
+        truth: Vec<ObjectPose> [""] = o.truth.clone(),
+        /// the depth image the camera took for the round (`[record] depth`): distance along the optical axis in 0.1 mm units, 0 where the ray hit nothing, row-major (`depth_height` rows of `depth_width`), so `numpy.reshape(depth, (depth_height, depth_width))` is the image; the one the strategy perceived when it observed through the camera
+        depth: Vec<u16> ["0.1 mm"] = o.depth.as_ref().map(|d| d.depth.clone()).unwrap_or_default(),
+        /// the depth image's width (0 without one)
+        depth_width: u32 ["pixels"] = o.depth.as_ref().map_or(0, |d| d.width),
+        /// the depth image's height (0 without one)
+        depth_height: u32 ["pixels"] = o.depth.as_ref().map_or(0, |d| d.height),
+        /// the hand's joint coordinates at the end of the hold, in the order of `mogbench.hands[hand].joints` (`[record] hand`): angles [rad] or slides [m]
+        joint_position: Vec<f32> ["rad or m"] = o.joint_position.clone(),
+        /// each joint's motor plus spring effort at the end of the hold, same order: torques [N m] or forces [N]
+        joint_effort: Vec<f32> ["N m or N"] = o.joint_effort.clone(),
+        /// the contact normal force on each link and the palm at the end of the hold, in the order of `mogbench.hands[hand].tactile`
+        tactile: Vec<f32> ["N"] = o.tactile.clone(),
     }
 }
 

@@ -18,9 +18,11 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 
 use arrow_array::builder::{
-    ArrayBuilder, BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, Int64Builder, ListBuilder, StringBuilder, UInt32Builder, UInt64Builder,
+    ArrayBuilder, BooleanBuilder, Float32Builder, Float64Builder, Int32Builder, Int64Builder, ListBuilder, StringBuilder, StructBuilder, UInt16Builder,
+    UInt32Builder, UInt64Builder,
 };
-use arrow_schema::{DataType, Field, Schema};
+use arrow_schema::{DataType, Field, Fields, Schema};
+use scenarios::recording::ObjectPose;
 
 /// The Arrow types a column can have. All columns are non-nullable.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -35,6 +37,13 @@ pub enum ColumnType {
     Utf8,
     /// a list of uint32 per row (ids), its items non-nullable
     ListUInt32,
+    /// a list of uint16 per row (a depth image)
+    ListUInt16,
+    /// a list of float32 per row (joint readings)
+    ListFloat32,
+    /// a list of object poses per row: structs of `id` (uint32) and `x, y, z, qx, qy, qz, qw`
+    /// (float32)
+    ListPose,
 }
 
 impl ColumnType {
@@ -49,6 +58,9 @@ impl ColumnType {
             ColumnType::Boolean => DataType::Boolean,
             ColumnType::Utf8 => DataType::Utf8,
             ColumnType::ListUInt32 => DataType::List(Arc::new(list_item(DataType::UInt32))),
+            ColumnType::ListUInt16 => DataType::List(Arc::new(list_item(DataType::UInt16))),
+            ColumnType::ListFloat32 => DataType::List(Arc::new(list_item(DataType::Float32))),
+            ColumnType::ListPose => DataType::List(Arc::new(list_item(DataType::Struct(pose_fields())))),
         }
     }
 
@@ -64,6 +76,9 @@ impl ColumnType {
             ColumnType::Boolean => "bool",
             ColumnType::Utf8 => "utf8",
             ColumnType::ListUInt32 => "list<uint32>",
+            ColumnType::ListUInt16 => "list<uint16>",
+            ColumnType::ListFloat32 => "list<float32>",
+            ColumnType::ListPose => "list<pose>",
         }
     }
 
@@ -81,8 +96,24 @@ impl ColumnType {
             ColumnType::ListUInt32 => {
                 Box::new(ListBuilder::with_capacity(UInt32Builder::with_capacity(4 * capacity), capacity).with_field(list_item(DataType::UInt32)))
             }
+            ColumnType::ListUInt16 => Box::new(ListBuilder::with_capacity(UInt16Builder::new(), capacity).with_field(list_item(DataType::UInt16))),
+            ColumnType::ListFloat32 => Box::new(ListBuilder::with_capacity(Float32Builder::new(), capacity).with_field(list_item(DataType::Float32))),
+            ColumnType::ListPose => {
+                let fields = pose_fields();
+                let builders: Vec<Box<dyn ArrayBuilder>> = fields
+                    .iter()
+                    .map(|f| if f.name() == "id" { Box::new(UInt32Builder::new()) as Box<dyn ArrayBuilder> } else { Box::new(Float32Builder::new()) })
+                    .collect();
+                Box::new(ListBuilder::with_capacity(StructBuilder::new(fields.clone(), builders), capacity).with_field(list_item(DataType::Struct(fields))))
+            }
         }
     }
+}
+
+/// The fields of an object pose in a `ListPose` column, all non-nullable.
+fn pose_fields() -> Fields {
+    let float = |name: &str| Field::new(name, DataType::Float32, false);
+    Fields::from(vec![Field::new("id", DataType::UInt32, false), float("x"), float("y"), float("z"), float("qx"), float("qy"), float("qz"), float("qw")])
 }
 
 /// The item field of a list column: `item`, never null.
@@ -203,11 +234,41 @@ impl ColumnValue for String {
     }
 }
 
-impl ColumnValue for Vec<u32> {
-    const TYPE: ColumnType = ColumnType::ListUInt32;
+/// Lists of plain values: the item builder's values appended in one slice.
+macro_rules! list_value {
+    ($($ty:ty => $column_type:ident, $builder:ty;)*) => {
+        $(
+            impl ColumnValue for Vec<$ty> {
+                const TYPE: ColumnType = ColumnType::$column_type;
+                fn append_to(&self, builder: &mut dyn ArrayBuilder) {
+                    let list = downcast::<ListBuilder<$builder>>(builder);
+                    list.values().append_slice(self);
+                    list.append(true);
+                }
+            }
+        )*
+    };
+}
+
+list_value! {
+    u32 => ListUInt32, UInt32Builder;
+    u16 => ListUInt16, UInt16Builder;
+    f32 => ListFloat32, Float32Builder;
+}
+
+impl ColumnValue for Vec<ObjectPose> {
+    const TYPE: ColumnType = ColumnType::ListPose;
     fn append_to(&self, builder: &mut dyn ArrayBuilder) {
-        let list = downcast::<ListBuilder<UInt32Builder>>(builder);
-        list.values().append_slice(self);
+        let list = downcast::<ListBuilder<StructBuilder>>(builder);
+        let poses = list.values();
+        for pose in self {
+            let (p, q) = (pose.position, pose.rotation);
+            poses.field_builder::<UInt32Builder>(0).expect("id").append_value(pose.id);
+            for (k, v) in [p.x, p.y, p.z, q.x, q.y, q.z, q.w].into_iter().enumerate() {
+                poses.field_builder::<Float32Builder>(k + 1).expect("pose coordinate").append_value(v);
+            }
+            poses.append(true);
+        }
         list.append(true);
     }
 }
@@ -340,6 +401,8 @@ mod tests {
             ok: bool [""],
             /// some ids
             ids: Vec<u32> [""],
+            /// some poses
+            poses: Vec<ObjectPose> [""],
         }
     }
 
@@ -347,7 +410,7 @@ mod tests {
     fn schema_follows_the_declaration() {
         let schema = TestRow::TABLE.schema();
         let names: Vec<&str> = schema.fields().iter().map(|f| f.name().as_str()).collect();
-        assert_eq!(names, ["t", "who", "n", "ok", "ids"]);
+        assert_eq!(names, ["t", "who", "n", "ok", "ids", "poses"]);
         assert_eq!(schema.field(0).data_type(), &DataType::Float64);
         assert_eq!(schema.field(1).data_type(), &DataType::Utf8);
         assert_eq!(schema.field(2).data_type(), &DataType::UInt32);
@@ -361,8 +424,9 @@ mod tests {
     #[test]
     fn rows_fill_the_builders_in_column_order() {
         let mut columns = TestRow::TABLE.builders(4);
-        TestRow { t: 0.5, who: "a", n: 3, ok: true, ids: vec![4, 2] }.append_to(&mut columns);
-        TestRow { t: 1.5, who: "b", n: 4, ok: false, ids: vec![] }.append_to(&mut columns);
+        let pose = |id: u32, x: f32| ObjectPose { id, position: glam::Vec3::new(x, 0.5, -1.0), rotation: glam::Quat::from_xyzw(0.0, 0.0, 0.6, 0.8) };
+        TestRow { t: 0.5, who: "a", n: 3, ok: true, ids: vec![4, 2], poses: vec![pose(7, 0.25), pose(9, 0.75)] }.append_to(&mut columns);
+        TestRow { t: 1.5, who: "b", n: 4, ok: false, ids: vec![], poses: vec![] }.append_to(&mut columns);
         let arrays = columns.iter_mut().map(|b| b.finish()).collect();
         let batch = RecordBatch::try_new(Arc::new(TestRow::TABLE.schema()), arrays).unwrap();
         assert_eq!(batch.num_rows(), 2);
@@ -372,6 +436,14 @@ mod tests {
         let first = ids.value(0);
         assert_eq!(first.as_any().downcast_ref::<arrow_array::UInt32Array>().unwrap().values().to_vec(), [4, 2]);
         assert_eq!(ids.value(1).len(), 0);
+        let poses = batch.column(5).as_any().downcast_ref::<arrow_array::ListArray>().unwrap();
+        let first = poses.value(0);
+        let first = first.as_any().downcast_ref::<arrow_array::StructArray>().unwrap();
+        let column = |name: &str| first.column_by_name(name).unwrap().clone();
+        assert_eq!(column("id").as_any().downcast_ref::<arrow_array::UInt32Array>().unwrap().values().to_vec(), [7, 9]);
+        assert_eq!(column("x").as_any().downcast_ref::<arrow_array::Float32Array>().unwrap().values().to_vec(), [0.25, 0.75]);
+        assert_eq!(column("qw").as_any().downcast_ref::<arrow_array::Float32Array>().unwrap().values().to_vec(), [0.8, 0.8]);
+        assert_eq!(poses.value(1).len(), 0);
         assert_eq!(batch.schema().field(4).data_type(), &ColumnType::ListUInt32.data_type());
     }
 

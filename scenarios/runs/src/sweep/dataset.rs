@@ -5,6 +5,7 @@
 //! DIR/sweep.toml                         the sweep file's text, as run
 //! DIR/trials/shard=K/part-NNNNN.parquet  one row per trial
 //! DIR/rounds/shard=K/part-NNNNN.parquet  one row per OPO round, same part numbers
+//! DIR/observations/shard=K/part-NNNNN... one row per OPO round, with `[record]` only
 //! DIR/summary.parquet                    one row per cell, once every shard is complete
 //! DIR/report.md                          `mog report DIR`
 //! ```
@@ -16,9 +17,10 @@
 //! Rules:
 //! - A finished part is immutable. Parts are written under a hidden temporary name
 //!   (`.part-NNNNN.parquet.tmp`, which dataset readers skip) and renamed when complete: the
-//!   rounds part first, then the trials part. A trial is done when its row is in a finished
-//!   trials part; a rounds part without its trials part is the trace of a crash between the
-//!   two renames and is removed on resume, its trials being run again.
+//!   observations and rounds parts first, then the trials part. A trial is done when its row
+//!   is in a finished trials part; a rounds or observations part without its trials part is
+//!   the trace of a crash between the renames and is removed on resume, its trials being run
+//!   again.
 //! - `--resume` deletes the temporary files a crash left, reads the trial ids of the finished
 //!   trials parts of its shard, and runs only the others, into new parts: no trial lost, none
 //!   twice.
@@ -49,8 +51,10 @@ pub const REPORT_FILE: &str = "report.md";
 pub const HTML_FILE: &str = "report.html";
 /// the report's SVG plots, one file per figure
 pub const PLOTS_DIR: &str = "plots";
-/// the two partitioned tables
-pub const TABLES: [&str; 2] = ["trials", "rounds"];
+/// the partitioned tables: `trials` first (its part commits the others), `observations`
+/// only in a sweep that records (`[record]`)
+pub const TABLES: [&str; 3] = ["trials", "rounds", OBSERVATIONS];
+pub const OBSERVATIONS: &str = "observations";
 
 /// `DIR/manifest.toml`
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -277,9 +281,11 @@ pub fn check_dir(dir: &Path, sweep: &Sweep, plan: &Plan, shard: Shard, resume: b
             }
         }
     }
-    for (seq, path) in finished_parts(&partitions[1])? {
-        if !committed.contains(&seq) {
-            std::fs::remove_file(&path).map_err(|e| io(&path, e))?;
+    for partition in &partitions[1..] {
+        for (seq, path) in finished_parts(partition)? {
+            if !committed.contains(&seq) {
+                std::fs::remove_file(&path).map_err(|e| io(&path, e))?;
+            }
         }
     }
 
@@ -304,10 +310,11 @@ pub fn check_dir(dir: &Path, sweep: &Sweep, plan: &Plan, shard: Shard, resume: b
     Ok(start)
 }
 
-/// Creates the directory and, for a new dataset, writes the manifest and the sweep text
-/// (each to a temporary name, then renamed).
-pub fn create_dataset(dir: &Path, manifest: &Manifest, sweep_text: &str, shard: Shard) -> Result<(), SweepError> {
-    for t in TABLES {
+/// Creates the directory and its shard's partitions (`observations` when the sweep `records`)
+/// and, for a new dataset, writes the manifest and the sweep text (each to a temporary name,
+/// then renamed).
+pub fn create_dataset(dir: &Path, manifest: &Manifest, sweep_text: &str, shard: Shard, records: bool) -> Result<(), SweepError> {
+    for t in TABLES.into_iter().filter(|&t| records || t != OBSERVATIONS) {
         let p = shard_dir(dir, t, shard.k);
         std::fs::create_dir_all(&p).map_err(|e| SweepError::output(format!("cannot create '{}': {e}", p.display())))?;
     }

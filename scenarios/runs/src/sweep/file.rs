@@ -16,6 +16,7 @@ use super::names;
 use super::settings::{self, Setting, SettingValue};
 use super::SweepError;
 use scenarios::params::TrialParams;
+use scenarios::recording::Recording;
 use scenarios::rng::name_key;
 use scenarios::trial::{CellKey, Protocol, Scenario};
 
@@ -59,6 +60,8 @@ pub struct Sweep {
     pub overrides: Vec<Override>,
     /// add the single-object calibration cells (OPO p = 1, APT 1) the metrics need
     pub calibrate: bool,
+    /// what the trials record for datasets (`[record]`; all off by default)
+    pub record: Recording,
     /// the file path, or `preset 'quick'`
     pub origin: String,
     /// the text as read
@@ -110,6 +113,20 @@ struct RawSweep {
     #[serde(default)]
     overrides: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
     calibrate: Option<bool>,
+    #[serde(default)]
+    record: RawRecord,
+}
+
+/// `[record]`: each part off unless set
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawRecord {
+    #[serde(default)]
+    observations: bool,
+    #[serde(default)]
+    depth: bool,
+    #[serde(default)]
+    hand: bool,
 }
 
 #[derive(Deserialize)]
@@ -261,6 +278,7 @@ impl Sweep {
             protocols,
             overrides,
             calibrate: raw.calibrate.unwrap_or(true),
+            record: Recording { observations: raw.record.observations, depth: raw.record.depth, hand: raw.record.hand },
             origin: origin.to_string(),
             text: text.to_string(),
             spans,
@@ -337,6 +355,10 @@ impl Sweep {
     /// order and the name do not matter).
     pub fn canonical(&self) -> String {
         let mut s = format!("seed = {}\ntrials = {}\n", self.seed, self.trials);
+        // a recorded sweep's parts hold another table: its results are not another's to resume
+        if self.record.any() {
+            s.push_str(&format!("record = {}\n", self.record.text()));
+        }
         for c in self.cells() {
             s.push_str(&format!("{} {} [{}]\n", c.key_text(), c.variant, c.settings_text()));
         }
@@ -422,5 +444,18 @@ counting = "height"
         assert!(err(&SMALL.replace("kind = \"pta\"", "kind = \"pta\"\ntargets = [3]")).contains("pta takes no targets"));
         assert!(err(&SMALL.replace("seed = 7", "seed = 7\ncolour = 1")).starts_with("s.toml:4:1: unknown field `colour`"));
         assert!(err(&SMALL.replace("trials = 3", "trials = = 3")).starts_with("s.toml:4:10: invalid string"));
+        assert!(err(&format!("{SMALL}[record]\nimages = true\n")).contains("unknown field `images`, expected one of `observations`, `depth`, `hand`"));
+        assert!(err(&format!("{SMALL}[record]\ndepth = 1\n")).contains("invalid type: integer `1`, expected a boolean"));
+    }
+
+    #[test]
+    fn record_is_off_by_default_and_changes_the_hash_only_when_on() {
+        let plain = Sweep::from_toml("a", SMALL).unwrap();
+        assert_eq!(plain.record, Recording::NONE);
+        let off = Sweep::from_toml("b", &format!("{SMALL}[record]\ndepth = false\n")).unwrap();
+        assert_eq!(plain.hash(), off.hash());
+        let on = Sweep::from_toml("c", &format!("{SMALL}[record]\nobservations = true\nhand = true\n")).unwrap();
+        assert_eq!(on.record, Recording { observations: true, depth: false, hand: true });
+        assert_ne!(plain.hash(), on.hash());
     }
 }

@@ -27,6 +27,8 @@
 //! - `dataset`: the results directory, its manifest and the resume rules.
 //! - `run`: `run_trials`, the parallel loop and the writer (`crate::run_sweep` adds the
 //!   summary when a run completes the sweep).
+//! - `record_meta`: the `observations` table's metadata (hands' joint and tactile names,
+//!   cameras) for a sweep that records.
 //! - `eta`: the time a running sweep has left, per protocol (OPO trials are fast, APT and
 //!   PTA slow).
 //! - `seed`: stable hashing.
@@ -42,6 +44,7 @@ mod file;
 pub mod names;
 mod plan;
 pub mod presets;
+mod record_meta;
 mod run;
 mod runner;
 pub mod seed;

@@ -16,6 +16,7 @@ use std::str::FromStr;
 use super::file::{Cell, Sweep};
 use super::runner::SkippedCell;
 use super::seed::trial_seed;
+use scenarios::recording::Recording;
 use scenarios::trial::TrialSpec;
 
 /// `trial_id = cell index * TRIAL_ID_STRIDE + trial index`
@@ -68,6 +69,8 @@ pub struct Plan {
     pub cells: Vec<Cell>,
     /// per cell: why it is skipped, if it is
     pub skipped: Vec<Option<String>>,
+    /// what every trial records for datasets (`[record]`)
+    pub record: Recording,
 }
 
 impl Plan {
@@ -76,7 +79,7 @@ impl Plan {
         let cells = sweep.cells();
         let skipped =
             cells.iter().map(|c| skipped.iter().find(|s| s.cell == c.key && s.variant.is_none_or(|v| v == c.variant)).map(|s| s.reason.clone())).collect();
-        Plan { seed: sweep.seed, trials: sweep.trials, cells, skipped }
+        Plan { seed: sweep.seed, trials: sweep.trials, cells, skipped, record: sweep.record }
     }
 
     /// trials in the sweep
@@ -117,6 +120,7 @@ impl Plan {
             seed: trial_seed(self.seed, &cell.key_text(), trial),
             scene_seed: scenarios::trial::scene_seed(self.seed, &cell.key.object, cell.key.scenario, trial),
             params: cell.params.clone(),
+            record: self.record,
         }
     }
 

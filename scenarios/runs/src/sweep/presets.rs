@@ -1,12 +1,12 @@
 //! The sweeps embedded in the binary (`data/presets/*.toml`): `quick`, the default of `mog run`,
-//! and `paper`, the full simulated grid.
+//! `paper`, the full simulated grid, and `dataset`, a recorded sweep for learned planners.
 
 use super::file::Sweep;
 use super::names;
 use super::SweepError;
 
 /// name, one line, the TOML text
-pub const PRESETS: [(&str, &str, &str); 2] = [
+pub const PRESETS: [(&str, &str, &str); 3] = [
     (
         "quick",
         "the default: every hand, 2 objects, both scenarios, every protocol, 2 trials per cell, 6-object scenes",
@@ -16,6 +16,11 @@ pub const PRESETS: [(&str, &str, &str); 2] = [
         "paper",
         "the full simulated grid: 3 hands, 18 objects, OPO 2-4, APT 5 and 10, PTA, 100 trials per cell",
         include_str!("../../../../data/presets/paper.toml"),
+    ),
+    (
+        "dataset",
+        "a recorded dataset: 3 hands, 8 objects, both scenarios, OPO 1-4, explore on, poses, depth images and hand signals, 50 trials per cell",
+        include_str!("../../../../data/presets/dataset.toml"),
     ),
 ];
 
@@ -49,11 +54,14 @@ mod tests {
                 assert!(s.cell.protocol == Protocol::Apt && s.cell.scenario == Scenario::Surface && s.cell.target > surface, "{name}: {s:?}");
             }
             match name {
-                "quick" => assert!(skipped.is_empty(), "{skipped:?}"),
+                "quick" | "dataset" => assert!(skipped.is_empty(), "{skipped:?}"),
                 _ => assert!(skipped.iter().any(|s| s.cell.object == "cuboid_l_s" && s.cell.target == 10), "{name}: {skipped:?}"),
             }
         }
         assert!(preset("quik").unwrap_err().message.contains("did you mean 'quick'?"));
+        let dataset = preset("dataset").unwrap();
+        assert!(dataset.record.observations && dataset.record.depth && dataset.record.hand);
+        assert!(dataset.variants().iter().all(|v| v.explore == Some(true)));
     }
 
     #[test]

@@ -31,17 +31,22 @@ use super::file::Sweep;
 use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
 use super::SweepError;
-use crate::output::{RoundRow, TableWriter, TrialRow};
+use crate::output::{ObservationRow, RoundRow, TableWriter, TrialRow};
 use scenarios::trial::{StatusCounts, TrialRecord, TrialSpec, TrialStatus};
 
 /// how far (in trials) workers may run ahead of the oldest trial not yet written
 pub const WINDOW: u64 = 1024;
+/// the same for a sweep that records: its records carry images
+pub const RECORDING_WINDOW: u64 = 64;
 /// a part is finished after this many trials ...
 pub const PART_TRIALS: u64 = 65_536;
 /// ... or this much wall time, whichever comes first
 pub const PART_SECONDS: f64 = 60.0;
 /// rows per row group of the parts: what the writers hold in memory (a few MiB)
 pub const GROUP_ROWS: usize = 8_192;
+/// rows per row group of the `observations` parts (a row holds a depth image, 38 KB at the
+/// default resolution)
+pub const OBSERVATION_GROUP_ROWS: usize = 64;
 
 /// How and where to run a sweep.
 #[derive(Clone, Debug, PartialEq)]
@@ -205,15 +210,17 @@ pub fn run_trials<R: TrialRunner>(sweep: &Sweep, runner: &R, options: &RunOption
         synthetic: runner.synthetic(),
         skipped: dataset::skipped_entries(&plan),
     };
-    dataset::create_dataset(&options.out, &manifest, &sweep.text, options.shard)?;
+    let records = sweep.record.any();
+    dataset::create_dataset(&options.out, &manifest, &sweep.text, options.shard, records)?;
     let metadata = file_metadata(sweep, options.shard, runner.name());
+    let observations = records.then(|| [metadata.clone(), super::record_meta::observations_metadata(sweep)].concat());
 
     // run and write
     let shard_trials = plan.shard_total(options.shard);
     let to_run = (0..shard_trials).map(|j| options.shard.k as u64 + j * options.shard.n as u64).filter(|&i| !start.is_done(i));
     progress.remaining(Eta::new(&plan, to_run, threads));
     progress.start(shard_trials, start.done_count);
-    let mut parts = Parts::new(&options.out, options.shard, start.next_part, metadata.clone(), options);
+    let mut parts = Parts::new(&options.out, options.shard, start.next_part, metadata.clone(), observations, options);
     let outcome = run_shard(&plan, runner, options.shard, &start, shard_trials, threads, &pool, &mut parts, progress, &options.stop);
     progress.finish();
     let (ran, statuses) = outcome?;
@@ -269,6 +276,7 @@ fn run_shard<R: TrialRunner>(
 ) -> Result<(u64, StatusCounts), SweepError> {
     let shared = Shared { next: AtomicU64::new(0), abort: AtomicBool::new(false), written: Mutex::new(0), moved: Condvar::new() };
     let (tx, rx) = mpsc::channel::<Message>();
+    let window = if plan.record.any() { RECORDING_WINDOW } else { WINDOW };
     let index_of = |j: u64| shard.k as u64 + j * shard.n as u64;
 
     pool.in_place_scope(|scope| {
@@ -294,7 +302,7 @@ fn run_shard<R: TrialRunner>(
                     // never passes, so look at the flags now and then
                     {
                         let mut written = shared.written.lock().unwrap();
-                        while j >= *written + WINDOW && !halt() {
+                        while j >= *written + window && !halt() {
                             written = shared.moved.wait_timeout(written, Duration::from_millis(100)).unwrap().0;
                         }
                     }
@@ -395,24 +403,44 @@ fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
     panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned()).unwrap_or_else(|| "(no message)".into())
 }
 
-/// The trials and rounds parts being written, and when to finish them.
+/// The parts open together: one per table, same part number.
+struct OpenParts {
+    trials: TableWriter<TrialRow>,
+    rounds: TableWriter<RoundRow>,
+    observations: Option<TableWriter<ObservationRow>>,
+    opened: Instant,
+}
+
+/// The trials, rounds (and observations) parts being written, and when to finish them.
 struct Parts {
     trials_dir: PathBuf,
     rounds_dir: PathBuf,
+    observations_dir: PathBuf,
     metadata: Vec<(String, String)>,
+    /// the observations parts' metadata; `None` when the sweep does not record
+    observations_metadata: Option<Vec<(String, String)>>,
     seq: u32,
-    open: Option<(TableWriter<TrialRow>, TableWriter<RoundRow>, Instant)>,
+    open: Option<OpenParts>,
     part_trials: u64,
     part_seconds: f64,
     written: u32,
 }
 
 impl Parts {
-    fn new(dir: &Path, shard: Shard, seq: u32, metadata: Vec<(String, String)>, options: &RunOptions) -> Parts {
+    fn new(
+        dir: &Path,
+        shard: Shard,
+        seq: u32,
+        metadata: Vec<(String, String)>,
+        observations_metadata: Option<Vec<(String, String)>>,
+        options: &RunOptions,
+    ) -> Parts {
         Parts {
             trials_dir: shard_dir(dir, "trials", shard.k),
             rounds_dir: shard_dir(dir, "rounds", shard.k),
+            observations_dir: shard_dir(dir, dataset::OBSERVATIONS, shard.k),
             metadata,
+            observations_metadata,
             seq,
             open: None,
             part_trials: options.part_trials.max(1),
@@ -424,24 +452,38 @@ impl Parts {
     fn push(&mut self, r: &TrialRecord, variant: u32) -> Result<(), SweepError> {
         if self.open.is_none() {
             let name = part_name(self.seq);
-            let trials = TableWriter::create_file_grouped(&self.trials_dir.join(&name), &self.metadata, GROUP_ROWS)?;
-            let rounds = TableWriter::create_file_grouped(&self.rounds_dir.join(&name), &self.metadata, GROUP_ROWS)?;
-            self.open = Some((trials, rounds, Instant::now()));
+            let observations = match &self.observations_metadata {
+                Some(metadata) => Some(TableWriter::create_file_grouped(&self.observations_dir.join(&name), metadata, OBSERVATION_GROUP_ROWS)?),
+                None => None,
+            };
+            self.open = Some(OpenParts {
+                trials: TableWriter::create_file_grouped(&self.trials_dir.join(&name), &self.metadata, GROUP_ROWS)?,
+                rounds: TableWriter::create_file_grouped(&self.rounds_dir.join(&name), &self.metadata, GROUP_ROWS)?,
+                observations,
+                opened: Instant::now(),
+            });
         }
-        let (trials, rounds, opened) = self.open.as_mut().expect("opened above");
-        trials.push(&TrialRow::from_source(r, variant))?;
+        let open = self.open.as_mut().expect("opened above");
+        open.trials.push(&TrialRow::from_source(r, variant))?;
         for round in &r.round_records {
-            rounds.push(&RoundRow::from_source(r.spec.trial_id, round))?;
+            open.rounds.push(&RoundRow::from_source(r.spec.trial_id, round))?;
+            if let (Some(table), Some(observation)) = (open.observations.as_mut(), round.observation.as_deref()) {
+                table.push(&ObservationRow::from_source(r.spec.trial_id, round, observation))?;
+            }
         }
-        if trials.rows() >= self.part_trials || opened.elapsed().as_secs_f64() >= self.part_seconds {
+        if open.trials.rows() >= self.part_trials || open.opened.elapsed().as_secs_f64() >= self.part_seconds {
             self.close()?;
         }
         Ok(())
     }
 
-    /// Finishes the open part: rounds first, then trials (the trials rename commits it).
+    /// Finishes the open part: observations and rounds first, then trials (the trials rename
+    /// commits it).
     fn close(&mut self) -> Result<(), SweepError> {
-        if let Some((trials, rounds, _)) = self.open.take() {
+        if let Some(OpenParts { trials, rounds, observations, .. }) = self.open.take() {
+            if let Some(observations) = observations {
+                observations.finish()?;
+            }
             rounds.finish()?;
             trials.finish()?;
             self.seq += 1;

@@ -59,6 +59,13 @@ pub fn parse(setting: Setting, value: &toml::Value) -> Result<SettingValue, Stri
         Setting::Observation => word::<ObservationKind>(name, value).map(SettingValue::Observation),
         Setting::Strategy => word::<StrategyChoice>(name, value).map(SettingValue::Strategy),
         Setting::Approach => word::<Approach>(name, value).map(SettingValue::Approach),
+        Setting::Explore => match value {
+            toml::Value::Boolean(on) => Ok(SettingValue::Explore(*on)),
+            _ => Err(format!("{name} must be true or false, not {}", value.type_str())),
+        },
+        Setting::ExplorePosition => at_least_zero().map(SettingValue::ExplorePosition),
+        Setting::ExploreYaw => at_least_zero().map(SettingValue::ExploreYaw),
+        Setting::ExploreOpening => at_least_zero().map(SettingValue::ExploreOpening),
     }
 }
 
@@ -97,5 +104,8 @@ mod tests {
         assert_eq!(err(Setting::Restitution, toml::Value::Float(1.5)), "restitution = 1.5 must be between 0 and 1");
         assert_eq!(err(Setting::NoiseYaw, toml::Value::String("x".into())), "noise_yaw must be a number, not string");
         assert_eq!(parse(Setting::BinDepth, &toml::Value::Float(0.4)), Ok(SettingValue::BinDepth(0.4)));
+        assert_eq!(err(Setting::Explore, toml::Value::String("yes".into())), "explore must be true or false, not string");
+        assert_eq!(err(Setting::ExploreYaw, toml::Value::Float(-0.1)), "explore_yaw = -0.1 must be a number of at least 0");
+        assert_eq!(parse(Setting::Explore, &toml::Value::Boolean(true)).map(|v| v.text()), Ok("true".to_string()));
     }
 }

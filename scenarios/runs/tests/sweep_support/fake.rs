@@ -99,6 +99,7 @@ pub fn fake_record(spec: &TrialSpec, label: &'static str, rounds: &mut Vec<Round
         let (t_approach, t_grasp, t_lift) = (rng.range_f64(1.0, 2.0), rng.range_f64(0.5, 1.5), rng.range_f64(0.5, 1.0));
         let (x, y) = (rng.range_f64(-0.1, 0.1), rng.range_f64(-0.1, 0.1));
         let z = rng.range_f64(0.02, 0.08);
+        let (yaw, aperture) = (rng.range_f64(-std::f64::consts::PI, std::f64::consts::PI), rng.range_f64(0.02, 0.085));
         RoundRecord {
             round: 0,
             p,
@@ -111,8 +112,8 @@ pub fn fake_record(spec: &TrialSpec, label: &'static str, rounds: &mut Vec<Round
             x,
             y,
             z,
-            yaw: rng.range_f64(-std::f64::consts::PI, std::f64::consts::PI),
-            aperture: rng.range_f64(0.02, 0.085),
+            yaw,
+            aperture,
             grip_force: rng.range_f64(10.0, 40.0),
             feasible: rng.f64() < 0.9,
             pushes: 0,
@@ -125,6 +126,11 @@ pub fn fake_record(spec: &TrialSpec, label: &'static str, rounds: &mut Vec<Round
             held: (0..q).collect(),
             grasp_depth: z,
             approach_force: 0.0,
+            plan_x: x,
+            plan_y: y,
+            plan_yaw: yaw,
+            plan_aperture: aperture,
+            observation: None,
         }
     };
 

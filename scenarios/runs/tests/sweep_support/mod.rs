@@ -110,6 +110,11 @@ impl TrialRunner for SeedRunner {
                 held: Vec::new(),
                 grasp_depth: 0.05,
                 approach_force: 0.0,
+                plan_x: 0.0,
+                plan_y: 0.0,
+                plan_yaw: 0.0,
+                plan_aperture: 0.0,
+                observation: None,
             });
         }
         let q = scratch.iter().map(|r| r.q).sum::<u32>();
