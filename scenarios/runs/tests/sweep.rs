@@ -111,6 +111,39 @@ fn a_crash_then_resume_gives_every_trial_once_and_the_same_tables() {
     assert_eq!((again.ran, again.already_done), (0, again.sweep_trials));
 }
 
+/// A sweep that records: the observations parts commit with their trials part, so a crash
+/// and a resume leave exactly one observation row per round, and the tables equal a clean run's.
+#[test]
+fn a_recorded_sweep_crashed_and_resumed_has_one_observation_per_round() {
+    let recorded =
+        || sweep::Sweep::from_toml("recorded", &format!("{}\n[record]\nobservations = true\ndepth = true\nhand = true\n", sweep_support::SMALL)).unwrap();
+    let (clean, crashed) = (scratch("rec-clean"), scratch("rec-crashed"));
+    run_sweep(&recorded(), &SeedRunner::new(), &options(&clean, 2), &mut NoProgress).unwrap();
+    assert!(run_sweep(&recorded(), &SeedRunner::crashing_after(40), &options(&crashed, 2), &mut NoProgress).is_err());
+    // a kill -9 between the renames: an observations part whose trials part never landed
+    std::fs::copy(crashed.join("observations/shard=0/part-00000.parquet"), crashed.join("observations/shard=0/part-00997.parquet")).unwrap();
+    let resumed = run_sweep(&recorded(), &SeedRunner::new(), &RunOptions { resume: true, ..options(&crashed, 2) }, &mut NoProgress).unwrap();
+    assert!(resumed.complete && resumed.already_done > 0);
+    assert!(!crashed.join("observations/shard=0/part-00997.parquet").exists(), "the orphan observations part is removed on resume");
+
+    for table in ["trials", "rounds", "observations"] {
+        assert_same(&read_table(&crashed, table), &read_table(&clean, table), &format!("{table}, crashed and resumed against clean"));
+    }
+    let rounds = read_table(&clean, "rounds");
+    let observations = read_table(&clean, "observations");
+    let keys = |t: &Rows| {
+        let mut k: Vec<(String, String)> = t.column("trial_id").into_iter().zip(t.column("round")).map(|(a, b)| (a.to_string(), b.to_string())).collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&observations), keys(&rounds), "one observation row per round");
+    // the rounds of a sweep that records are those of the same sweep without [record]
+    let plain = scratch("rec-plain");
+    run(&plain, options(&plain, 2));
+    assert_same(&read_table(&plain, "rounds"), &rounds, "rounds with and without [record]");
+    assert!(!plain.join("observations").exists());
+}
+
 #[test]
 fn an_existing_directory_is_never_silently_overwritten() {
     let out = scratch("existing");

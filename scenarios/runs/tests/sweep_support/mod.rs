@@ -15,6 +15,7 @@ use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use runs::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::protocols::Counting;
+use scenarios::recording::{Bin, ObjectPose, RecordedDepth, RoundObservation};
 use scenarios::rng::Rng;
 use scenarios::strategies::ObservationKind;
 use scenarios::trial::{Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
@@ -114,7 +115,7 @@ impl TrialRunner for SeedRunner {
                 plan_y: 0.0,
                 plan_yaw: 0.0,
                 plan_aperture: 0.0,
-                observation: None,
+                observation: spec.record.any().then(|| Box::new(seed_observation(&mut Rng::derived(spec.seed, &[round as u64])))),
             });
         }
         let q = scratch.iter().map(|r| r.q).sum::<u32>();
@@ -155,6 +156,22 @@ impl TrialRunner for SeedRunner {
 
     fn name(&self) -> &str {
         "seed_test"
+    }
+}
+
+/// A made-up round observation: six objects, three seen, a 4 x 3 image, a two-joint hand.
+fn seed_observation(rng: &mut Rng) -> RoundObservation {
+    let pose = |id: u32, rng: &mut Rng| ObjectPose { id, position: glam::Vec3::new(rng.f32(), rng.f32(), rng.f32()), rotation: glam::Quat::IDENTITY };
+    let truth: Vec<ObjectPose> = (0..6).map(|id| pose(id, rng)).collect();
+    let camera = scenarios::camera::DepthCamera::over(&scenarios::scenes::Layout::default().source).with_resolution(4, 3);
+    RoundObservation {
+        bin: Bin::Source,
+        seen: truth[..3].to_vec(),
+        truth,
+        depth: Some(RecordedDepth { camera, width: 4, height: 3, depth: (0..12).map(|_| rng.below(7000) as u16).collect() }),
+        joint_position: vec![rng.f32(), rng.f32()],
+        joint_effort: vec![rng.f32(), rng.f32()],
+        tactile: vec![rng.f32(), rng.f32(), rng.f32()],
     }
 }
 
@@ -237,8 +254,11 @@ fn batch_rows(batch: &RecordBatch) -> Vec<Vec<String>> {
                 a.value(i).to_string()
             } else if let Some(a) = any.downcast_ref::<arrow_array::ListArray>() {
                 let items = a.value(i);
-                let ids = items.as_any().downcast_ref::<UInt32Array>().expect("list<uint32>");
-                format!("{:?}", ids.values().to_vec())
+                match items.as_any().downcast_ref::<UInt32Array>() {
+                    Some(ids) => format!("{:?}", ids.values().to_vec()),
+                    // lists of poses, images, readings: their values as Arrow prints them
+                    None => format!("{items:?}"),
+                }
             } else {
                 panic!("unexpected column type {:?}", field.data_type())
             };
