@@ -35,6 +35,10 @@ pub struct TableWriter<R: Record> {
     rows: u64,
     /// rows per row group
     group_rows: usize,
+    /// rows per Arrow batch handed to the Parquet writer (at most `group_rows`)
+    batch_rows: usize,
+    /// rows handed to the Parquet writer since the last row group was closed
+    in_group: usize,
     _row: PhantomData<fn(&R)>,
 }
 
@@ -57,9 +61,20 @@ impl<R: Record> TableWriter<R> {
     /// `create_file` with row groups of `group_rows` rows (at least 1): what a writer holds in
     /// memory is one group, so small groups keep many open writers light.
     pub fn create_file_grouped(path: &Path, metadata: &[(String, String)], group_rows: usize) -> Result<Self, OutputError> {
+        Self::create_file_batched(path, metadata, group_rows, group_rows)
+    }
+
+    /// `create_file_grouped` handing rows to the Parquet writer `batch_rows` at a time. For
+    /// wide rows (a depth image each): the encoder's scratch grows with the rows it is given
+    /// at once, about fifteen times their size for lists of small integers, so a row group of
+    /// images is best built from a few rows at a time.
+    pub fn create_file_batched(path: &Path, metadata: &[(String, String)], group_rows: usize, batch_rows: usize) -> Result<Self, OutputError> {
         let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let tmp = path.with_file_name(format!(".{file_name}.{}.tmp", std::process::id()));
-        Self::create_with_tmp(path.to_path_buf(), tmp, metadata, group_rows.max(1))
+        let group_rows = group_rows.max(1);
+        let mut writer = Self::create_with_tmp(path.to_path_buf(), tmp, metadata, group_rows)?;
+        writer.batch_rows = batch_rows.clamp(1, group_rows);
+        Ok(writer)
     }
 
     fn create_with_tmp(path: PathBuf, tmp: PathBuf, metadata: &[(String, String)], group_rows: usize) -> Result<Self, OutputError> {
@@ -74,7 +89,19 @@ impl<R: Record> TableWriter<R> {
             .build();
         let file = File::create(&tmp).map_err(|e| OutputError::io(&tmp, e))?;
         let writer = ArrowWriter::try_new(file, schema.clone(), Some(props)).map_err(|e| OutputError::io(&tmp, e))?;
-        Ok(TableWriter { path, tmp, writer: Some(writer), schema, columns: table.builders(group_rows), pending: 0, rows: 0, group_rows, _row: PhantomData })
+        Ok(TableWriter {
+            path,
+            tmp,
+            writer: Some(writer),
+            schema,
+            columns: table.builders(group_rows),
+            pending: 0,
+            rows: 0,
+            group_rows,
+            batch_rows: group_rows,
+            in_group: 0,
+            _row: PhantomData,
+        })
     }
 
     /// Appends one row; every `ROWS_PER_GROUP` rows (or the group size asked for) a row group
@@ -83,7 +110,7 @@ impl<R: Record> TableWriter<R> {
         row.append_to(&mut self.columns);
         self.pending += 1;
         self.rows += 1;
-        if self.pending == self.group_rows {
+        if self.pending == self.batch_rows {
             self.write_pending()?;
         }
         Ok(())
@@ -125,9 +152,13 @@ impl<R: Record> TableWriter<R> {
         let batch = RecordBatch::try_new(self.schema.clone(), arrays).map_err(|e| OutputError::io(&self.tmp, e))?;
         let writer = self.writer.as_mut().expect("not finished");
         writer.write(&batch).map_err(|e| OutputError::io(&self.tmp, e))?;
-        // close the row group now, so at most one group is ever held in memory
-        writer.flush().map_err(|e| OutputError::io(&self.tmp, e))?;
+        self.in_group += self.pending;
         self.pending = 0;
+        // close the row group once full, so at most one group is ever held in memory
+        if self.in_group >= self.group_rows {
+            writer.flush().map_err(|e| OutputError::io(&self.tmp, e))?;
+            self.in_group = 0;
+        }
         Ok(())
     }
 }
@@ -189,6 +220,24 @@ mod tests {
             }
         }
         assert_eq!(next as usize, n);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Rows handed over a few at a time still make row groups of the asked size.
+    #[test]
+    fn batched_rows_fill_whole_row_groups() {
+        let dir = scratch("batched");
+        let mut w = TableWriter::<FrameRow>::create_file_batched(&dir.join("f.parquet"), &[], 64, 8).unwrap();
+        for k in 0..150 {
+            w.push(&row(k)).unwrap();
+        }
+        let path = w.finish().unwrap();
+        let reader = ParquetRecordBatchReaderBuilder::try_new(File::open(&path).unwrap()).unwrap();
+        let groups: Vec<i64> = reader.metadata().row_groups().iter().map(|g| g.num_rows()).collect();
+        assert_eq!(groups, [64, 64, 22]);
+        let contacts: Vec<u32> =
+            reader.build().unwrap().flat_map(|b| b.unwrap().column(1).as_any().downcast_ref::<arrow_array::UInt32Array>().unwrap().values().to_vec()).collect();
+        assert_eq!(contacts, (0..150).collect::<Vec<u32>>());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -45,8 +45,13 @@ pub const PART_SECONDS: f64 = 60.0;
 /// rows per row group of the parts: what the writers hold in memory (a few MiB)
 pub const GROUP_ROWS: usize = 8_192;
 /// rows per row group of the `observations` parts (a row holds a depth image, 38 KB at the
-/// default resolution)
-pub const OBSERVATION_GROUP_ROWS: usize = 64;
+/// default resolution): 600 KB a group
+pub const OBSERVATION_GROUP_ROWS: usize = 16;
+/// ... handed to the Parquet encoder this many at a time: its scratch is many times the rows
+/// it holds (peak memory of `benches/sweeps/mem_1k_record.toml` with images only, one thread:
+/// 61 MiB in groups of 64 rows encoded at once, 35 MiB in groups of 64 built 4 rows at a time,
+/// 25 MiB in groups of 16 built 4 at a time, against 18 MiB without images)
+pub const OBSERVATION_BATCH_ROWS: usize = 4;
 
 /// How and where to run a sweep.
 #[derive(Clone, Debug, PartialEq)]
@@ -453,7 +458,9 @@ impl Parts {
         if self.open.is_none() {
             let name = part_name(self.seq);
             let observations = match &self.observations_metadata {
-                Some(metadata) => Some(TableWriter::create_file_grouped(&self.observations_dir.join(&name), metadata, OBSERVATION_GROUP_ROWS)?),
+                Some(metadata) => {
+                    Some(TableWriter::create_file_batched(&self.observations_dir.join(&name), metadata, OBSERVATION_GROUP_ROWS, OBSERVATION_BATCH_ROWS)?)
+                }
                 None => None,
             };
             self.open = Some(OpenParts {
