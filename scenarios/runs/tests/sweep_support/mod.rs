@@ -161,7 +161,7 @@ impl TrialRunner for SeedRunner {
 
 /// A made-up round observation: six objects, three seen, a 4 x 3 image, a two-joint hand.
 fn seed_observation(rng: &mut Rng) -> RoundObservation {
-    let pose = |id: u32, rng: &mut Rng| ObjectPose { id, position: glam::Vec3::new(rng.f32(), rng.f32(), rng.f32()), rotation: glam::Quat::IDENTITY };
+    let pose = |id: u32, rng: &mut Rng| ObjectPose { id, position: engine::Vec3::new(rng.f32(), rng.f32(), rng.f32()), rotation: engine::Quat::IDENTITY };
     let truth: Vec<ObjectPose> = (0..6).map(|id| pose(id, rng)).collect();
     let camera = scenarios::camera::DepthCamera::over(&scenarios::scenes::Layout::default().source).with_resolution(4, 3);
     RoundObservation {
