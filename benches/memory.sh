@@ -7,7 +7,9 @@
 #
 # Defaults: benches/sweeps/mem_1k.toml (1,000 trials, about 3 min on one core) and
 # benches/sweeps/mem_10k.toml (10,000 trials, about 30 min); benches/sweeps/mem_3k.toml is the
-# shorter large run. MOG=path picks the binary (default target/release/mog, built if absent).
+# shorter large run; mem_1k_record.toml and mem_10k_record.toml are the same sweeps with every
+# [record] part on (issue 18). MOG=path picks the binary (default target/release/mog, built if
+# absent).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

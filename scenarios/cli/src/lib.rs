@@ -406,7 +406,7 @@ fn list(what: ListWhat) {
         ListWhat::Presets => {
             for (name, doc, _) in presets::PRESETS {
                 let default = if name == presets::DEFAULT_PRESET { " (default)" } else { "" };
-                println!("{name:<8} {doc}{default}");
+                println!("{name:<10} {doc}{default}");
             }
         }
         ListWhat::Objects => {
@@ -426,7 +426,7 @@ fn list(what: ListWhat) {
         }
         ListWhat::Settings => {
             for s in Setting::ALL {
-                println!("{:<12} {}", s.name(), s.doc());
+                println!("{:<16} {}", s.name(), s.doc());
             }
         }
     }

@@ -1,12 +1,13 @@
 //! The sweeps embedded in the binary (`data/presets/*.toml`): `quick`, the default of `mog run`,
-//! `paper`, the full simulated grid, and `dataset`, a recorded sweep for learned planners.
+//! `paper`, the full simulated grid, `dataset`, a recorded sweep for learned planners, and
+//! `baselines`, issue 16's acceptance grid.
 
 use super::file::Sweep;
 use super::names;
 use super::SweepError;
 
 /// name, one line, the TOML text
-pub const PRESETS: [(&str, &str, &str); 3] = [
+pub const PRESETS: [(&str, &str, &str); 4] = [
     (
         "quick",
         "the default: every hand, 2 objects, both scenarios, every protocol, 2 trials per cell, 6-object scenes",
@@ -21,6 +22,11 @@ pub const PRESETS: [(&str, &str, &str); 3] = [
         "dataset",
         "a recorded dataset: 3 hands, 8 objects, both scenarios, OPO 1-4, explore on, poses, depth images and hand signals, 50 trials per cell",
         include_str!("../../../../data/presets/dataset.toml"),
+    ),
+    (
+        "baselines",
+        "what the baselines achieve: 3 hands, 8 objects, both scenarios, OPO 1-4, APT 5 and 10, 20 trials per cell",
+        include_str!("../../../../data/presets/baselines.toml"),
     ),
 ];
 
@@ -54,7 +60,7 @@ mod tests {
                 assert!(s.cell.protocol == Protocol::Apt && s.cell.scenario == Scenario::Surface && s.cell.target > surface, "{name}: {s:?}");
             }
             match name {
-                "quick" | "dataset" => assert!(skipped.is_empty(), "{skipped:?}"),
+                "quick" | "dataset" | "baselines" => assert!(skipped.is_empty(), "{name}: {skipped:?}"),
                 _ => assert!(skipped.iter().any(|s| s.cell.object == "cuboid_l_s" && s.cell.target == 10), "{name}: {skipped:?}"),
             }
         }
