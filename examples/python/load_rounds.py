@@ -9,8 +9,9 @@ plan before `explore` perturbed it, the outcome), its trial's keys (hand, object
 protocol, target), and its `observations` row (what the strategy saw, the true poses, the
 depth image, the hand's joints and tactile forces at the end of the hold). Arrays:
 
-- `depth`: (rounds, height, width) float32 metres, 0 where the ray hit nothing (the table keeps
-  uint16 in 0.1 mm; a round without an image is all zeros)
+- `depth`: (rounds, height, width) uint16 in 0.1 mm as the table keeps it (`depth / 10_000`
+  is metres), 0 where the ray hit nothing; a round without an image is all zeros. Kept as
+  uint16: the `dataset` preset's 8,000 images are 307 MB so, twice that as float32
 - `seen`, `truth`: (rounds, most objects, 8) float32 [id, x, y, z, qx, qy, qz, qw], NaN-padded,
   with `seen_count`, `truth_count` the real lengths
 - `in_hand`: (rounds, most objects) bool, from `rounds.held`: which objects the hand held
@@ -62,18 +63,18 @@ def padded_poses(column):
 
 
 def depth_images(observations):
-    """(rounds, height, width) float32 metres; the table's uint16 0.1 mm reshaped row-major."""
+    """(rounds, height, width) uint16 in 0.1 mm: the table's lists reshaped row-major."""
     widths = observations.column("depth_width").to_numpy()
     heights = observations.column("depth_height").to_numpy()
     recorded = widths > 0
     if not recorded.any():
-        return np.zeros((len(widths), 0, 0), np.float32)
+        return np.zeros((len(widths), 0, 0), np.uint16)
     w, h = int(widths[recorded][0]), int(heights[recorded][0])
     if (widths[recorded] != w).any() or (heights[recorded] != h).any():
         sys.exit("load_rounds: images of more than one size; load them per size")
     flat = pc.list_flatten(observations.column("depth")).to_numpy(zero_copy_only=False)
-    images = np.zeros((len(widths), h, w), np.float32)
-    images[recorded] = flat.reshape(-1, h, w).astype(np.float32) / 10_000.0
+    images = np.zeros((len(widths), h, w), np.uint16)
+    images[recorded] = flat.reshape(-1, h, w)
     return images
 
 
@@ -81,6 +82,8 @@ def load(out):
     trials = table(out, "trials")
     rounds = in_round_order(table(out, "rounds"))
     observations = in_round_order(table(out, "observations"))
+    if rounds.num_rows == 0:
+        sys.exit(f"load_rounds: {out} has no rounds yet")
     for key in ("trial_id", "round"):
         if rounds.column(key) != observations.column(key):
             sys.exit(f"load_rounds: rounds and observations differ in {key}: not one observation per round")
@@ -138,15 +141,18 @@ def check_readers(out, n_rounds):
     frame = pl.read_parquet(str(out / "observations" / "**" / "*.parquet"), hive_partitioning=True)
     if frame.height != n_rounds or frame.schema["depth"] != pl.List(pl.UInt16):
         sys.exit(f"load_rounds: polars read {frame.height} rows, depth {frame.schema['depth']}")
-    first = frame.filter(pl.col("depth_width") > 0).row(0, named=True)
-    image = np.asarray(first["depth"], np.uint16).reshape(first["depth_height"], first["depth_width"])
+    with_images = frame.filter(pl.col("depth_width") > 0)
+    image = ()
+    if with_images.height:
+        first = with_images.row(0, named=True)
+        image = np.asarray(first["depth"], np.uint16).reshape(first["depth_height"], first["depth_width"]).shape
     files = sorted(str(p) for p in (out / "observations").glob("shard=*/part-*.parquet"))
     datasets.disable_progress_bars()
     hf = datasets.load_dataset("parquet", data_files={"train": files}, split="train")
     if hf.num_rows != n_rounds or "seen" not in hf.features:
         sys.exit(f"load_rounds: datasets read {hf.num_rows} rows, features {list(hf.features)}")
     seen = hf[0]["seen"]
-    print(f"polars {pl.__version__}: {frame.height} rows, first image {image.shape}; datasets {datasets.__version__}: {hf.num_rows} rows, seen as {type(seen).__name__} of {len(seen)}")
+    print(f"polars {pl.__version__}: {frame.height} rows, first image {image}; datasets {datasets.__version__}: {hf.num_rows} rows, seen as {type(seen).__name__} of {len(seen)}")
 
 
 def main():
@@ -154,8 +160,8 @@ def main():
     parser.add_argument("dir", type=pathlib.Path)
     parser.add_argument("--check-readers", action="store_true", help="also read the tables with polars and Hugging Face datasets")
     args = parser.parse_args()
-    if not (args.dir / "observations").is_dir():
-        sys.exit(f"load_rounds: {args.dir} has no observations table: add a [record] table to the sweep file")
+    if not any((args.dir / "observations").glob("shard=*/part-*.parquet")):
+        sys.exit(f"load_rounds: {args.dir} has no observations parts: run a sweep with a [record] table into it")
     data, hands = load(args.dir)
     n = len(data["p"])
     print(f"{args.dir}: {n} rounds")

@@ -105,6 +105,13 @@ pub struct RoundObservation {
     pub tactile: Vec<f32>,
 }
 
+impl RoundObservation {
+    /// A record with nothing in it, of a round that looked into `bin`.
+    pub fn empty(bin: Bin) -> RoundObservation {
+        RoundObservation { bin, seen: Vec::new(), truth: Vec::new(), depth: None, joint_position: Vec::new(), joint_effort: Vec::new(), tactile: Vec::new() }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

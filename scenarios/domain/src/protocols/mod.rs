@@ -9,12 +9,11 @@
 
 mod count;
 mod failure;
-mod record;
+mod recorder;
 mod round;
 mod world;
 
 pub use count::{held, Counting};
-pub use record::Look;
 pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
 pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
@@ -24,7 +23,7 @@ use std::time::Instant;
 
 use engine::Workspace;
 
-use crate::camera::DepthCamera;
+use crate::camera::{DepthCamera, DepthImage};
 use crate::hands::HandParams;
 use crate::objects::Catalogue;
 use crate::params::{ModelParamsKey, TrialParams, Word};
@@ -33,6 +32,7 @@ use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
 use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy, StrategyChoice};
 use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
+use recorder::Recorder;
 
 /// Settings a sweep may override, by name, with their defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -294,7 +294,7 @@ impl TrialContext {
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
         world.guarded = settings.approach == Approach::Guarded;
         world.explore = settings.explore;
-        world.recording = spec.record;
+        world.recorder = Recorder::new(spec.record);
         world.seed = spec.seed;
         let mut rng = Rng::new(spec.seed);
         let outcome = match spec.cell.protocol {
@@ -352,10 +352,15 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
 /// What the robot sees over the source (or target) bin before a round, as `settings` say
 /// (pose estimates with their noise, or the depth camera).
 pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
-    world::timed(&world.observe_wall, || look(world, from_target, settings, rng))
+    let (observation, camera, image) = world::timed(&world.observe_wall, || look(world, from_target, settings, rng));
+    // the record's own image is the recorder's time, not the robot's
+    Recorder::keep_look(world, if from_target { Bin::Target } else { Bin::Source }, &observation, &camera, image.as_ref());
+    observation
 }
 
-fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
+/// The observation of a bin, the camera over it, and its image when the strategy observes
+/// through it.
+fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> (strategies::Observation, DepthCamera, Option<DepthImage>) {
     let layout = &world.shared.layout;
     let bin = if from_target { &layout.target } else { &layout.source };
     let first = world.objects().first();
@@ -373,9 +378,7 @@ fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &m
         }
         _ => (observe(world.model(), &world.state, world.objects(), bin, settings.noise, rng), None),
     };
-    let which = if from_target { Bin::Target } else { Bin::Source };
-    record::keep_look(world, which, &observation, &camera, image.as_ref());
-    observation
+    (observation, camera, image)
 }
 
 /// Plans an OPO round over the source bin.

@@ -74,7 +74,13 @@ pub fn opo_round(
         *plan
     } else {
         push_moves(world, env, plan.pushes.as_slice())?;
-        GraspPlan { pushes: Pushes::NONE, ..relook(world, rng).unwrap_or(*plan) }
+        let before = world.recorder.mark();
+        let replanned = relook(world, rng);
+        if replanned.is_none() {
+            // the grasp is the first plan: the record keeps the look it came from
+            world.recorder.restore(before);
+        }
+        GraspPlan { pushes: Pushes::NONE, ..replanned.unwrap_or(*plan) }
     };
     // what the strategy planned, and what the arm does (with `explore`, the plan perturbed)
     let unperturbed = resolved;
@@ -175,7 +181,7 @@ pub fn opo_round(
         plan_y: unperturbed.position.y as f64,
         plan_yaw: unperturbed.yaw as f64,
         plan_aperture: aperture(&unperturbed),
-        observation: super::record::round_observation(world),
+        observation: super::recorder::Recorder::round_observation(world),
     };
     Ok(RoundOutcome { record, held: in_hand })
 }

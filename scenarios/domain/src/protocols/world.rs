@@ -3,15 +3,15 @@
 //! (hand, object, scenario, count, parameters) and shared by every trial of it; a trial starts
 //! from the settled scene of its scene seed, restored into a fresh state.
 
-use std::cell::{Cell, RefCell};
+use std::cell::Cell;
 use std::sync::Arc;
 use std::time::Instant;
 
 use engine::step::StageTimes;
 use engine::{BodyId, Model, ModelBuilder, Quat, State, Vec3, Workspace};
 
+use super::recorder::Recorder;
 use crate::hands::{Grip, HandBodies, HandController, HandError, HandParams, HandStatus};
-use crate::recording::Recording;
 use crate::scenes::{Layout, SceneBodies, SettledScene};
 use crate::strategies::{Explore, GraspPlan, HandEnvelope, Observation, Strategy};
 
@@ -153,14 +153,10 @@ pub struct TrialWorld<'a> {
     pub touched: Option<Vec<BodyId>>,
     /// the trial's seed, for the streams a round derives from it (exploration, recorded images)
     pub seed: u64,
-    /// what the rounds record for datasets
-    pub recording: Recording,
     /// the errors put on every executed grasp, with the `explore` setting
     pub explore: Option<Explore>,
-    /// the last look into a bin, while the trial records observations or images
-    pub last_look: RefCell<Option<super::record::Look>>,
-    /// looks taken so far
-    pub looks: Cell<u32>,
+    /// what the rounds record for datasets, and the last look they keep
+    pub recorder: Recorder,
     last: HandStatus,
 }
 
@@ -184,10 +180,8 @@ impl<'a> TrialWorld<'a> {
             guarded: false,
             touched: None,
             seed: 0,
-            recording: Recording::NONE,
             explore: None,
-            last_look: RefCell::new(None),
-            looks: Cell::new(0),
+            recorder: Recorder::default(),
             last,
         }
     }

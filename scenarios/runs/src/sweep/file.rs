@@ -267,6 +267,18 @@ impl Sweep {
             overrides.push(Override { setting, values });
         }
         overrides.sort_by_key(|o| o.setting);
+        // exploration's spreads do nothing without exploration: a sweep that sets them means it
+        let explores = overrides.iter().any(|o| o.setting == Setting::Explore && o.values.contains(&SettingValue::Explore(true)));
+        if let Some(o) = overrides.iter().find(|o| matches!(o.setting, Setting::ExplorePosition | Setting::ExploreYaw | Setting::ExploreOpening)) {
+            if !explores {
+                let here = format!("overrides.{}", o.setting.name());
+                return Err(SweepError::input(format!(
+                    "{}{} has no effect without explore = true; add it to [overrides]",
+                    at(spans[&here].clone(), &here),
+                    o.setting.name()
+                )));
+            }
+        }
 
         Ok(Sweep {
             name: raw.name.into_inner(),
@@ -445,6 +457,9 @@ counting = "height"
         assert!(err(&SMALL.replace("seed = 7", "seed = 7\ncolour = 1")).starts_with("s.toml:4:1: unknown field `colour`"));
         assert!(err(&SMALL.replace("trials = 3", "trials = = 3")).starts_with("s.toml:4:10: invalid string"));
         assert!(err(&format!("{SMALL}[record]\nimages = true\n")).contains("unknown field `images`, expected one of `observations`, `depth`, `hand`"));
+        assert!(err(&SMALL.replace("counting = \"height\"", "explore_yaw = 0.2"))
+            .contains("overrides.explore_yaw: explore_yaw has no effect without explore = true"));
+        assert!(Sweep::from_toml("s.toml", &SMALL.replace("counting = \"height\"", "explore_yaw = 0.2\nexplore = [false, true]")).is_ok());
         assert!(err(&format!("{SMALL}[record]\ndepth = 1\n")).contains("invalid type: integer `1`, expected a boolean"));
     }
 

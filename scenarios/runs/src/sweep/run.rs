@@ -10,10 +10,12 @@
 //! Writing. The writer (the calling thread) puts records back in position order and writes
 //! them to the current part as soon as the next one in order has arrived, so every part holds
 //! consecutive trials in trial id order. Workers stay at most `WINDOW` positions ahead of the
-//! writer, so memory is bounded by the window, not by the sweep. A part is finished (renamed
-//! into place) every `part_trials` trials or `part_seconds` of wall time, whichever comes first,
-//! which bounds the work a crash can lose. Inside a part, rows go out in row groups of
-//! `GROUP_ROWS`, so the writers hold at most that many rows.
+//! writer (`RECORDING_WINDOW_PER_THREAD` per thread in a sweep that records, whose records
+//! carry images), so memory is bounded by the window, not by the sweep. A part is finished
+//! (renamed into place) every `part_trials` trials or `part_seconds` of wall time, whichever
+//! comes first, which bounds the work a crash can lose. Inside a part, rows go out in row
+//! groups of `GROUP_ROWS` (`observations`: `OBSERVATION_GROUP_ROWS`, encoded
+//! `OBSERVATION_BATCH_ROWS` at a time), so the writers hold at most that many rows.
 //!
 //! Skipped cells never reach the runner: their trials are recorded `skipped` at once.
 
@@ -32,12 +34,14 @@ use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
 use super::SweepError;
 use crate::output::{ObservationRow, RoundRow, TableWriter, TrialRow};
+use scenarios::recording::{Bin, RoundObservation};
 use scenarios::trial::{StatusCounts, TrialRecord, TrialSpec, TrialStatus};
 
 /// how far (in trials) workers may run ahead of the oldest trial not yet written
 pub const WINDOW: u64 = 1024;
-/// the same for a sweep that records: its records carry images
-pub const RECORDING_WINDOW: u64 = 64;
+/// the same for a sweep that records, per worker thread (at least 16 in all): its records
+/// carry an image per round, and an APT or PTA trial has tens of rounds
+pub const RECORDING_WINDOW_PER_THREAD: u64 = 4;
 /// a part is finished after this many trials ...
 pub const PART_TRIALS: u64 = 65_536;
 /// ... or this much wall time, whichever comes first
@@ -281,7 +285,7 @@ fn run_shard<R: TrialRunner>(
 ) -> Result<(u64, StatusCounts), SweepError> {
     let shared = Shared { next: AtomicU64::new(0), abort: AtomicBool::new(false), written: Mutex::new(0), moved: Condvar::new() };
     let (tx, rx) = mpsc::channel::<Message>();
-    let window = if plan.record.any() { RECORDING_WINDOW } else { WINDOW };
+    let window = if plan.record.any() { (RECORDING_WINDOW_PER_THREAD * threads as u64).max(16) } else { WINDOW };
     let index_of = |j: u64| shard.k as u64 + j * shard.n as u64;
 
     pool.in_place_scope(|scope| {
@@ -474,8 +478,11 @@ impl Parts {
         open.trials.push(&TrialRow::from_source(r, variant))?;
         for round in &r.round_records {
             open.rounds.push(&RoundRow::from_source(r.spec.trial_id, round))?;
-            if let (Some(table), Some(observation)) = (open.observations.as_mut(), round.observation.as_deref()) {
-                table.push(&ObservationRow::from_source(r.spec.trial_id, round, observation))?;
+            if let Some(table) = open.observations.as_mut() {
+                // every round of a recorded sweep has its row: an empty one if the runner kept
+                // nothing (a test double)
+                let empty = RoundObservation::empty(if round.returning { Bin::Target } else { Bin::Source });
+                table.push(&ObservationRow::from_source(r.spec.trial_id, round, round.observation.as_deref().unwrap_or(&empty)))?;
             }
         }
         if open.trials.rows() >= self.part_trials || open.opened.elapsed().as_secs_f64() >= self.part_seconds {
