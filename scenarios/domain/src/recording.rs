@@ -9,10 +9,12 @@
 
 use engine::{Quat, Vec3};
 
-use crate::camera::{DepthCamera, DepthImage};
+use crate::camera::DepthImage;
 
-/// Which parts of a round a trial records (the sweep's `[record]` table).
-#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
+/// Which parts of a round a trial records (the sweep's `[record]` table, read as it is: each
+/// key off unless set, no others).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Recording {
     /// the object poses as the strategy saw them, and the true poses
     pub observations: bool,
@@ -23,8 +25,6 @@ pub struct Recording {
 }
 
 impl Recording {
-    pub const NONE: Recording = Recording { observations: false, depth: false, hand: false };
-
     /// whether anything is recorded: then every round has a `RoundObservation`
     pub fn any(&self) -> bool {
         self.observations || self.depth || self.hand
@@ -53,7 +53,6 @@ pub const DEPTH_UNITS_PER_METRE: f32 = 10_000.0;
 /// A depth image as recorded: row-major uint16 in 0.1 mm, 0 where the ray hit nothing.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RecordedDepth {
-    pub camera: DepthCamera,
     pub width: u32,
     pub height: u32,
     pub depth: Vec<u16>,
@@ -64,32 +63,14 @@ impl RecordedDepth {
     /// largest value (the camera's range is 3 m).
     pub fn of(image: &DepthImage) -> RecordedDepth {
         let depth = image.depth.iter().map(|&d| (d * DEPTH_UNITS_PER_METRE).round().clamp(0.0, u16::MAX as f32) as u16).collect();
-        RecordedDepth { camera: image.camera, width: image.intrinsics.width, height: image.intrinsics.height, depth }
+        RecordedDepth { width: image.intrinsics.width, height: image.intrinsics.height, depth }
     }
 }
 
-/// Which bin a round looked into.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub enum Bin {
-    Source,
-    /// an APT round returning excess objects
-    Target,
-}
-
-impl Bin {
-    pub fn name(self) -> &'static str {
-        match self {
-            Bin::Source => "source",
-            Bin::Target => "target",
-        }
-    }
-}
-
-/// One round's record for a dataset. Parts the sweep does not record are empty.
-#[derive(Clone, Debug, PartialEq)]
+/// One round's record for a dataset. Parts the sweep does not record are empty. Which bin
+/// the round looked into is the round's own (`RoundRecord::returning`: the target bin).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct RoundObservation {
-    /// the bin the round looked into
-    pub bin: Bin,
     /// the objects as the strategy saw them (`[record] observations`)
     pub seen: Vec<ObjectPose>,
     /// every object of the scene at the same moment, by scene index (`[record] observations`)
@@ -105,17 +86,10 @@ pub struct RoundObservation {
     pub tactile: Vec<f32>,
 }
 
-impl RoundObservation {
-    /// A record with nothing in it, of a round that looked into `bin`.
-    pub fn empty(bin: Bin) -> RoundObservation {
-        RoundObservation { bin, seen: Vec::new(), truth: Vec::new(), depth: None, joint_position: Vec::new(), joint_effort: Vec::new(), tactile: Vec::new() }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::Intrinsics;
+    use crate::camera::{DepthCamera, Intrinsics};
 
     #[test]
     fn depth_is_kept_to_a_tenth_of_a_millimetre() {
@@ -132,9 +106,9 @@ mod tests {
 
     #[test]
     fn the_text_names_the_parts_recorded() {
-        assert_eq!(Recording::NONE.text(), "");
-        assert!(!Recording::NONE.any());
-        let two = Recording { observations: true, hand: true, ..Recording::NONE };
+        assert_eq!(Recording::default().text(), "");
+        assert!(!Recording::default().any());
+        let two = Recording { observations: true, hand: true, ..Recording::default() };
         assert_eq!(two.text(), "observations,hand");
         assert!(two.any());
     }

@@ -310,6 +310,17 @@ impl HandBodies {
     pub fn fingertip_forces(&self, model: &Model, state: &State) -> Vec<f32> {
         self.links.iter().filter(|l| l.fingertip).map(|l| state.body_normal_force(model, l.body)).collect()
     }
+
+    /// Every tactile reading: each link's, in `links` order, then the palm's [N]; named by
+    /// `tactile_names`.
+    pub fn tactile(&self, model: &Model, state: &State) -> Vec<f32> {
+        self.links.iter().map(|l| l.body).chain([self.palm]).map(|b| state.body_normal_force(model, b)).collect()
+    }
+
+    /// The names of `tactile`'s readings: the links' names, then `palm`.
+    pub fn tactile_names(&self) -> impl Iterator<Item = &str> {
+        self.links.iter().map(|l| l.name.as_str()).chain(["palm"])
+    }
 }
 
 /// The TCP pose of a palm at (`palm_p`, `palm_q`).

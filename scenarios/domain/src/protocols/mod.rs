@@ -27,7 +27,6 @@ use crate::camera::{DepthCamera, DepthImage};
 use crate::hands::HandParams;
 use crate::objects::Catalogue;
 use crate::params::{ModelParamsKey, TrialParams, Word};
-use crate::recording::Bin;
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
 use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy, StrategyChoice};
@@ -354,7 +353,7 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
 pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
     let (observation, camera, image) = world::timed(&world.observe_wall, || look(world, from_target, settings, rng));
     // the record's own image is the recorder's time, not the robot's
-    Recorder::keep_look(world, if from_target { Bin::Target } else { Bin::Source }, &observation, &camera, image.as_ref());
+    Recorder::keep_look(world, &observation, &camera, image.as_ref());
     observation
 }
 

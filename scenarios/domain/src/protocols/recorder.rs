@@ -7,7 +7,7 @@ use std::cell::{Cell, RefCell};
 
 use super::world::TrialWorld;
 use crate::camera::{DepthCamera, DepthImage};
-use crate::recording::{Bin, ObjectPose, RecordedDepth, Recording, RoundObservation};
+use crate::recording::{ObjectPose, RecordedDepth, Recording, RoundObservation};
 use crate::rng::{name_key, Rng};
 use crate::strategies::Observation;
 
@@ -16,23 +16,15 @@ use crate::strategies::Observation;
 #[derive(Debug, Default)]
 pub struct Recorder {
     pub recording: Recording,
-    /// the last look into a bin, while the trial records
-    last_look: RefCell<Option<Look>>,
+    /// the last look into a bin while the trial records: a round's record without the hand's
+    /// readings, which come after the hold
+    last_look: RefCell<Option<RoundObservation>>,
     /// looks taken so far: the key of a recorded image's noise
     looks: Cell<u32>,
 }
 
 /// A recorder's last look at some moment (`Recorder::mark`).
-pub(super) struct Mark(Option<Option<Look>>);
-
-/// A look into a bin, as recorded.
-#[derive(Clone, Debug, PartialEq)]
-struct Look {
-    bin: Bin,
-    seen: Vec<ObjectPose>,
-    truth: Vec<ObjectPose>,
-    depth: Option<RecordedDepth>,
-}
+pub(super) struct Mark(Option<Option<RoundObservation>>);
 
 impl Recorder {
     pub fn new(recording: Recording) -> Recorder {
@@ -43,7 +35,7 @@ impl Recorder {
     /// records one. `image` is the one the strategy perceived, if it observed through the
     /// camera; otherwise, with `[record] depth`, `camera` takes one for the record alone, its
     /// noise drawn from a stream of the trial's seed and the look's number.
-    pub(super) fn keep_look(world: &TrialWorld, bin: Bin, observation: &Observation, camera: &DepthCamera, image: Option<&DepthImage>) {
+    pub(super) fn keep_look(world: &TrialWorld, observation: &Observation, camera: &DepthCamera, image: Option<&DepthImage>) {
         let recorder = &world.recorder;
         let number = recorder.looks.get();
         recorder.looks.set(number + 1);
@@ -52,19 +44,17 @@ impl Recorder {
             return;
         }
         let (model, state) = (world.model(), &world.state);
-        let (seen, truth) = if recording.observations {
-            let seen = observation.objects.iter().map(|o| ObjectPose { id: o.id, position: o.position, rotation: o.rotation }).collect();
-            let truth = world
+        let mut look = RoundObservation::default();
+        if recording.observations {
+            look.seen = observation.objects.iter().map(|o| ObjectPose { id: o.id, position: o.position, rotation: o.rotation }).collect();
+            look.truth = world
                 .objects()
                 .iter()
                 .enumerate()
                 .map(|(id, &b)| ObjectPose { id: id as u32, position: state.body_position(model, b), rotation: state.body_rotation[b as usize] })
                 .collect();
-            (seen, truth)
-        } else {
-            (Vec::new(), Vec::new())
-        };
-        let depth = recording.depth.then(|| match image {
+        }
+        look.depth = recording.depth.then(|| match image {
             Some(image) => RecordedDepth::of(image),
             None => {
                 let scene = world.shared.scene.range();
@@ -72,7 +62,7 @@ impl Recorder {
                 RecordedDepth::of(&camera.render_filtered(model, state, |b| scene.contains(&b), &mut rng))
             }
         });
-        *recorder.last_look.borrow_mut() = Some(Look { bin, seen, truth, depth });
+        *recorder.last_look.borrow_mut() = Some(look);
     }
 
     /// The last look as it is now, to put back (`restore`) when a later look is not the one
@@ -94,15 +84,11 @@ impl Recorder {
         if !recording.any() {
             return None;
         }
-        let look = world.recorder.last_look.borrow_mut().take().unwrap_or(Look { bin: Bin::Source, seen: Vec::new(), truth: Vec::new(), depth: None });
-        let mut record = RoundObservation { seen: look.seen, truth: look.truth, depth: look.depth, ..RoundObservation::empty(look.bin) };
+        let mut record = world.recorder.last_look.borrow_mut().take().unwrap_or_default();
         if recording.hand {
             let (model, state, hand) = (world.model(), &world.state, &world.shared.hand);
-            for reading in hand.joint_readings(state) {
-                record.joint_position.push(reading.position);
-                record.joint_effort.push(reading.effort);
-            }
-            record.tactile = (0..hand.links.len()).map(|k| hand.link_force(model, state, k)).chain([hand.palm_force(model, state)]).collect();
+            (record.joint_position, record.joint_effort) = hand.joint_readings(state).into_iter().map(|r| (r.position, r.effort)).unzip();
+            record.tactile = hand.tactile(model, state);
         }
         Some(Box::new(record))
     }

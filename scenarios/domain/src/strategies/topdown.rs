@@ -242,9 +242,10 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then with nothing over the set (`covered`), then (taking
 /// several) sweeping in the target count, then landing least deep on objects under its
-/// fingers. Ranking the count before the landing among infeasible multi-object plans: Robotiq from piles, exactly two in 9 and 3 of 20
-/// (`probe trial robotiq_2f85 cube_m_s pile opo 2 20`, `--seeds test` and not; 8 and 2 before), on
-/// surfaces 19 and 17 (18, 17); for single picks it cost the Barrett 3 of 40 on 12 cubes.
+/// fingers. Ranking the count before the landing among infeasible multi-object plans:
+/// Robotiq from piles, exactly two in 9 and 3 of 20 (`probe trial robotiq_2f85 cube_m_s pile
+/// opo 2 20`, `--seeds test` and not; 8 and 2 before), on surfaces 19 and 17 (18, 17); for
+/// single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
 struct Rank(bool, bool, bool, bool, bool, f32);
 

@@ -141,7 +141,7 @@ table! {
         /// index of the round in its trial, from 0
         round: u32 [""] = r.round,
         /// the bin the round looked into: `source`, or `target` for an APT round returning excess objects
-        bin: &'static str [""] = o.bin.name(),
+        bin: &'static str [""] = if r.returning { "target" } else { "source" },
         /// the objects as the strategy saw them before the grasp (`[record] observations`): pose estimates with their noise, or what the depth camera's segmentation found; `id` is the object's scene index for pose estimates and the segment's number for the depth camera
         seen: Vec<ObjectPose> [""] = o.seen.clone(),
         /// every object of the scene at the same moment, true poses, `id` its scene index (the ids of `rounds.held`) (`[record] observations`)

@@ -114,19 +114,7 @@ struct RawSweep {
     overrides: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
     calibrate: Option<bool>,
     #[serde(default)]
-    record: RawRecord,
-}
-
-/// `[record]`: each part off unless set
-#[derive(Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct RawRecord {
-    #[serde(default)]
-    observations: bool,
-    #[serde(default)]
-    depth: bool,
-    #[serde(default)]
-    hand: bool,
+    record: Recording,
 }
 
 #[derive(Deserialize)]
@@ -290,7 +278,7 @@ impl Sweep {
             protocols,
             overrides,
             calibrate: raw.calibrate.unwrap_or(true),
-            record: Recording { observations: raw.record.observations, depth: raw.record.depth, hand: raw.record.hand },
+            record: raw.record,
             origin: origin.to_string(),
             text: text.to_string(),
             spans,
@@ -466,7 +454,7 @@ counting = "height"
     #[test]
     fn record_is_off_by_default_and_changes_the_hash_only_when_on() {
         let plain = Sweep::from_toml("a", SMALL).unwrap();
-        assert_eq!(plain.record, Recording::NONE);
+        assert_eq!(plain.record, Recording::default());
         let off = Sweep::from_toml("b", &format!("{SMALL}[record]\ndepth = false\n")).unwrap();
         assert_eq!(plain.hash(), off.hash());
         let on = Sweep::from_toml("c", &format!("{SMALL}[record]\nobservations = true\nhand = true\n")).unwrap();

@@ -1,5 +1,6 @@
 //! The `observations` table's file metadata: what its lists mean, so a dataset reads without
-//! this code. Values are JSON (Python: `json.loads(schema.metadata[b"mogbench.hands"])`).
+//! this code. Values are JSON, in each Parquet file's key-value metadata (Python:
+//! `json.loads(pyarrow.parquet.read_metadata(path).metadata[b"mogbench.hands"])`).
 //!
 //! - `mogbench.hands`: per hand of the sweep, the names of its joints (the order of
 //!   `joint_position` and `joint_effort`) and of its tactile cells (the order of `tactile`:
@@ -15,7 +16,7 @@ use engine::{ModelBuilder, Quat, Settings, Vec3};
 use scenarios::camera::DepthCamera;
 use scenarios::hands::HandParams;
 use scenarios::protocols::TrialSettings;
-use scenarios::recording::{Bin, DEPTH_UNITS_PER_METRE};
+use scenarios::recording::DEPTH_UNITS_PER_METRE;
 use scenarios::scenes::Layout;
 
 use super::file::Sweep;
@@ -51,7 +52,7 @@ fn hands_json(hands: &[String]) -> String {
         let Ok(params) = HandParams::builtin(name) else { continue };
         let hand = params.add_to(&mut ModelBuilder::new(Settings::default()), Vec3::ZERO, Quat::IDENTITY, 1);
         let joints = quoted(hand.joints.iter().map(|j| j.name.as_str()));
-        let tactile = quoted(hand.links.iter().map(|l| l.name.as_str()).chain(["palm"]));
+        let tactile = quoted(hand.tactile_names());
         entries.push(format!("\"{name}\": {{\"joints\": {joints}, \"tactile\": {tactile}}}"));
     }
     format!("{{{}}}", entries.join(", "))
@@ -63,15 +64,14 @@ fn cameras_json(sweep: &Sweep) -> String {
     let mut entries = Vec::new();
     for (variant, params) in sweep.variants().iter().enumerate() {
         let layout = Layout::default().with_overrides(&params.scene);
-        for (bin, def) in [(Bin::Source, &layout.source), (Bin::Target, &layout.target)] {
+        for (bin, def) in [("source", &layout.source), ("target", &layout.target)] {
             let camera = DepthCamera::over(def).with_resolution(width, height);
             let k = camera.intrinsics();
             let (p, q) = (camera.position, WORLD_FROM_CAMERA);
             let mut e = String::new();
             let _ = write!(
                 e,
-                "{{\"variant\": {variant}, \"bin\": \"{}\", \"width\": {}, \"height\": {}, \"fx\": {}, \"fy\": {}, \"cx\": {}, \"cy\": {}, \"position\": [{}, {}, {}], \"world_from_camera\": [{}, {}, {}, {}]}}",
-                bin.name(),
+                "{{\"variant\": {variant}, \"bin\": \"{bin}\", \"width\": {}, \"height\": {}, \"fx\": {}, \"fy\": {}, \"cx\": {}, \"cy\": {}, \"position\": [{}, {}, {}], \"world_from_camera\": [{}, {}, {}, {}]}}",
                 k.width,
                 k.height,
                 k.fx,

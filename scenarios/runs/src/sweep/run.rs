@@ -34,7 +34,7 @@ use super::plan::{Plan, Shard};
 use super::runner::TrialRunner;
 use super::SweepError;
 use crate::output::{ObservationRow, RoundRow, TableWriter, TrialRow};
-use scenarios::recording::{Bin, RoundObservation};
+use scenarios::recording::RoundObservation;
 use scenarios::trial::{StatusCounts, TrialRecord, TrialSpec, TrialStatus};
 
 /// how far (in trials) workers may run ahead of the oldest trial not yet written
@@ -481,7 +481,7 @@ impl Parts {
             if let Some(table) = open.observations.as_mut() {
                 // every round of a recorded sweep has its row: an empty one if the runner kept
                 // nothing (a test double)
-                let empty = RoundObservation::empty(if round.returning { Bin::Target } else { Bin::Source });
+                let empty = RoundObservation::default();
                 table.push(&ObservationRow::from_source(r.spec.trial_id, round, round.observation.as_deref().unwrap_or(&empty)))?;
             }
         }

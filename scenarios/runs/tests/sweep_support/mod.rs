@@ -15,7 +15,7 @@ use arrow_schema::DataType;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use runs::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::protocols::Counting;
-use scenarios::recording::{Bin, ObjectPose, RecordedDepth, RoundObservation};
+use scenarios::recording::{ObjectPose, RecordedDepth, RoundObservation};
 use scenarios::rng::Rng;
 use scenarios::strategies::ObservationKind;
 use scenarios::trial::{Protocol, RoundFailure, RoundRecord, Scenario, TrialRecord, TrialSpec, TrialStatus};
@@ -163,12 +163,10 @@ impl TrialRunner for SeedRunner {
 fn seed_observation(rng: &mut Rng) -> RoundObservation {
     let pose = |id: u32, rng: &mut Rng| ObjectPose { id, position: engine::Vec3::new(rng.f32(), rng.f32(), rng.f32()), rotation: engine::Quat::IDENTITY };
     let truth: Vec<ObjectPose> = (0..6).map(|id| pose(id, rng)).collect();
-    let camera = scenarios::camera::DepthCamera::over(&scenarios::scenes::Layout::default().source).with_resolution(4, 3);
     RoundObservation {
-        bin: Bin::Source,
         seen: truth[..3].to_vec(),
         truth,
-        depth: Some(RecordedDepth { camera, width: 4, height: 3, depth: (0..12).map(|_| rng.below(7000) as u16).collect() }),
+        depth: Some(RecordedDepth { width: 4, height: 3, depth: (0..12).map(|_| rng.below(7000) as u16).collect() }),
         joint_position: vec![rng.f32(), rng.f32()],
         joint_effort: vec![rng.f32(), rng.f32()],
         tactile: vec![rng.f32(), rng.f32(), rng.f32()],
