@@ -51,6 +51,10 @@ impl ObservedObject {
         self.position.z + self.half_extents.z
     }
 
+    pub fn bottom(&self) -> f32 {
+        self.position.z - self.half_extents.z
+    }
+
     /// how far its footprint reaches from its centre along the unit `axis` in the plane [m]
     pub fn reach_along(&self, axis: glam::Vec2) -> f32 {
         let (s, c) = (axis.y * self.yaw.cos() - axis.x * self.yaw.sin(), axis.x * self.yaw.cos() + axis.y * self.yaw.sin());

@@ -7,7 +7,8 @@
 //!
 //! To pick p objects the planner takes every object as a seed (the highest first) with its
 //! p - 1 nearest neighbours in the plane (a set under another object is infeasible: the palm
-//! and fingers would meet that one first), lays the closing axis along their principal
+//! and fingers would meet that one first; so is one whose objects do not stand level, where
+//! the pads' squeeze cannot pass from one to the next), lays the closing axis along their principal
 //! direction, and keeps the candidate whose set spans the least, fits the opening and sweeps
 //! in exactly p. The TCP goes to the set's centre in the plane, 0.3 half-heights above the
 //! set's mean centre (the fingertips then stop short of the layer below), never lower than
@@ -240,23 +241,41 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
-/// feasible, then clear of the walls, then with nothing over the set (`covered`), then (taking
-/// several) sweeping in the target count, then landing least deep on objects under its
-/// fingers. Ranking the count before the landing among infeasible multi-object plans:
+/// feasible, then clear of the walls, then with nothing over the set (`covered`), then with
+/// the set standing level (`side_by_side`), then (taking several) sweeping in the target
+/// count, then landing least deep on objects under its fingers. Ranking the count before the landing among infeasible multi-object plans:
 /// Robotiq from piles, exactly two in 9 and 3 of 20 (`probe trial robotiq_2f85 cube_m_s pile
 /// opo 2 20`, `--seeds test` and not; 8 and 2 before), on surfaces 19 and 17 (18, 17); for
 /// single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-struct Rank(bool, bool, bool, bool, bool, f32);
+struct Rank(bool, bool, bool, bool, bool, bool, f32);
 
 /// landing depths a multi-object grasp tells apart [m]: within one step the cheaper plan
 /// (the wider clearance, the line itself) wins
 const LANDING_STEP: f32 = 0.005;
 
-fn rank(obs: &Observation, c: &Candidate, covered: bool, p: u32) -> Rank {
+fn rank(obs: &Observation, c: &Candidate, covered: bool, level: bool, p: u32) -> Rank {
     let landing = if p == 1 { c.landing } else { (c.landing / LANDING_STEP).ceil() };
-    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !covered, p == 1 || c.plan.predicted == p, -landing)
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !covered, level, p == 1 || c.plan.predicted == p, -landing)
 }
+
+/// Whether the objects of `set` stand side by side at one height: every two share a band at
+/// least `LEVEL_SHARE` of the thinner one's height, so that the pads' squeeze passes from one
+/// to the next. One resting on a layer below the other's top is pressed at its edge or not at
+/// all and stays behind in the lift. Robotiq from piles, exactly two of 20
+/// (`data/sweeps/medium_opo.toml`): cubes 14 to 15, cuboids 12 to 13 (dropped in the lift 5
+/// to 1), cylinders 10 to 11, the others and every surface cell unchanged.
+fn side_by_side(set: &[&ObservedObject]) -> bool {
+    set.iter().enumerate().all(|(i, a)| {
+        set[i + 1..].iter().all(|b| {
+            let shared = a.top().min(b.top()) - a.bottom().max(b.bottom());
+            shared >= LEVEL_SHARE * 2.0 * a.half_extents.z.min(b.half_extents.z)
+        })
+    })
+}
+
+/// the share of the thinner object's height two objects taken together must stand level over
+const LEVEL_SHARE: f32 = 0.5;
 
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
 /// near its faces only, since fingers closing on a box's corners ride up over it
@@ -410,10 +429,11 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
             let members: Vec<usize> = std::iter::once(seed).chain(chosen.iter().map(|&k| others[k])).collect();
             let set: Vec<&ObservedObject> = members.iter().map(|&i| &obs.objects[i]).collect();
             let cover = cover_distance(obs, &members, &set);
+            let level = side_by_side(&set);
             for (mut c, cost) in candidates_of(obs, hand, &set, p) {
                 let covered = cover < 0.5 * c.plan.opening;
-                c.plan.feasible &= !covered;
-                let mine = rank(obs, &c, covered, p);
+                c.plan.feasible &= !covered && level;
+                let mine = rank(obs, &c, covered, level, p);
                 if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                     best = Some((mine, c.plan, cost));
                 }
@@ -576,5 +596,30 @@ mod tests {
         // moved out of the fingers' width, it is clear
         let clear = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.02, 0.06, 0.0)]);
         assert_eq!(landing_depth(&clear, &hand, centre, 0.0, 0.059), 0.0);
+    }
+
+    #[test]
+    fn two_objects_are_taken_together_only_where_they_stand_level() {
+        let hand = hand("robotiq_2f85");
+        // a flat 25 x 25 x 20 mm box on the floor, one on a 20 mm layer beside it (their
+        // heights share nothing: the pads' squeeze cannot pass from one to the other), and a
+        // third on the floor beside the first the other way, level with it
+        let flat = |x: f32, y: f32, z: f32| ObservedObject {
+            position: Vec3::new(x, y, z),
+            half_extents: Vec3::new(0.0125, 0.0125, 0.01),
+            footprint: Vec2::splat(0.0125),
+            ..cube_at(x, y, 0.0)
+        };
+        let (low, raised, far) = (flat(0.0, 0.0, 0.01), flat(0.0, 0.027, 0.03), flat(-0.027, 0.0, 0.01));
+        assert!(!side_by_side(&[&low, &raised]));
+        assert!(side_by_side(&[&low, &far]));
+        // overlapping by half the thinner one's height is enough
+        assert!(side_by_side(&[&low, &flat(0.0, 0.027, 0.02)]));
+        let obs = observation(vec![low, raised, far]);
+        let plan = TopDown.plan(&obs, &hand, 2).unwrap();
+        assert!(plan.feasible && plan.position.y.abs() < 0.004 && plan.position.x < 0.0, "not the two on the floor: {plan:?}");
+        // with only the raised pair there is no feasible plan of two
+        let obs = observation(vec![low, raised]);
+        assert!(!TopDown.plan(&obs, &hand, 2).unwrap().feasible);
     }
 }
