@@ -15,7 +15,8 @@
 //! the fingertips allow above the floor.
 //!
 //! A single pick also turns the closing axis up to 15 degrees off the object's faces, shifts
-//! the grasp centre along and across it and opens with 12, 7 or 4 mm to spare each side, and
+//! the grasp centre along and across it (across by at most half the object's half width)
+//! and opens with 12, 7 or 4 mm to spare each side, and
 //! keeps the candidate whose open fingers stay clear of the walls and land on no other object
 //! (else the one landing least deep on one), then the tightest span: one object leaves room
 //! to move the fingers off its neighbours, and fingers closing on a box's corners ride up
@@ -282,6 +283,13 @@ const LEVEL_SHARE: f32 = 0.5;
 const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
 /// shifts of a single pick's grasp centre across the closing axis [m]
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
+/// how far across the closing axis a single pick may shift its centre, as a share of the
+/// object's half width across it: the squeeze then runs through the middle half of the object
+/// (further out it turns the object out between the fingers). From piles, 40 trials
+/// (`medium_opo.toml` at p = 1, piles only, `trials = 40`): Robotiq 226 to 230 of 240 rounds,
+/// Barrett 74 to 79; on 12-cube surfaces Barrett 96 and 97 of 100 (`probe trial barrett_bh8
+/// cube_m_s surface opo 1 100 --set n_objects=12`), 39 and 38 of 40 on the tests' seeds
+const ACROSS_SHARE: f32 = 0.5;
 /// clearances each side of the object a single pick tries [m]: narrower openings land the
 /// fingers nearer the object, off its neighbours (Barrett on 12-cube surfaces,
 /// `probe trial barrett_bh8 cube_m_s surface opo 1 100 --set n_objects=12`: 62 of 100 with
@@ -306,10 +314,11 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         for turn in both_ways(hand, &SINGLE_TURNS) {
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
+            let half_across = one.reach_along(Vec2::new(-yaw.sin(), yaw.cos()));
             for clearance in SINGLE_CLEARANCES {
                 let slack = clearance.min(0.5 * (hand.max_opening - (hi - lo))).max(0.0);
                 for along in SINGLE_SHIFTS_ALONG {
-                    for across in SINGLE_SHIFTS_ACROSS {
+                    for across in SINGLE_SHIFTS_ACROSS.into_iter().filter(|a| a.abs() <= ACROSS_SHARE * half_across + 1e-6) {
                         let shift = Vec2::new(along * slack, across);
                         let (c, span) = grasp_of(obs, hand, set, p, yaw, shift, clearance);
                         out.push((c, span + shift.length() + (CLEARANCE - clearance)));
@@ -621,5 +630,20 @@ mod tests {
         // with only the raised pair there is no feasible plan of two
         let obs = observation(vec![low, raised]);
         assert!(!TopDown.plan(&obs, &hand, 2).unwrap().feasible);
+    }
+
+    #[test]
+    fn a_single_pick_squeezes_through_the_middle_half_of_the_object() {
+        // in the middle of the floor no wall moves a candidate, so its centre lies off the
+        // cube's only by the shifts tried: across the closing axis at most half of 17.5 mm
+        let cube = cube_at(0.0, 0.0, 0.0);
+        let obs = observation(vec![cube]);
+        let offsets: Vec<f32> = candidates(&obs, &barrett(), &[&cube], 1)
+            .iter()
+            .map(|(c, _)| (c.plan.position.truncate() - cube.position.truncate()).dot(Vec2::from_angle(c.plan.yaw).perp()).abs())
+            .collect();
+        let widest = offsets.iter().fold(0.0f32, |a, &b| a.max(b));
+        assert!(widest <= ACROSS_SHARE * 0.0175 + 1e-5, "{widest}");
+        assert!(widest > 0.007, "no shift across tried: {widest}");
     }
 }
