@@ -90,12 +90,22 @@ pub(super) fn centroid(set: &[&ObservedObject]) -> Vec2 {
     set.iter().map(|o| o.position.truncate()).sum::<Vec2>() / set.len() as f32
 }
 
+/// How far above the floor the open fingertips stay at the lowest [m]. The floor's height is
+/// calibrated, not perceived, so the gap covers the arm's path accuracy (well under a
+/// millimetre for a UR-class arm [assumption: not in HANDS.md]) and the pads' give. Lower
+/// fingertips grip a thin object (a 15 mm lying cone, a 20 mm cuboid) below its widest
+/// section rather than at a pad's lower edge, where lifting squeezes it out under the pads.
+/// From 4 mm to 1 mm, the Robotiq and the Barrett over `data/sweeps/medium_opo.toml` (p = 1
+/// and 2, piles and surfaces, 20 trials): Robotiq 380 to 392 of 480 rounds (cones on
+/// surfaces, single picks, 13 to 20), Barrett 124 to 125.
+const FLOOR_GAP: f32 = 0.001;
+
 /// The TCP's height for grasping `set`: a little above the mean centre height, so the
-/// fingertips stop short of the layer below, and never lower than the fingertips allow above
-/// the floor [m].
+/// fingertips stop short of the layer below, and never lower than the fingertips allow,
+/// `FLOOR_GAP` above the floor [m].
 pub(super) fn grasp_height(set: &[&ObservedObject], hand: &HandEnvelope) -> f32 {
     let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / set.len() as f32 + hand.contact_below;
-    z.max(hand.reach_below + 0.004)
+    z.max(hand.reach_below + FLOOR_GAP)
 }
 
 /// Objects inside the swept box of a grasp at (centre, yaw, opening).
