@@ -10,6 +10,11 @@ pub struct Settings {
     pub dt: f32,
     /// sub-steps per step; each runs integrate, warm start, solve and relax
     pub substeps: u32,
+    /// sub-steps of a step in which no contact involves a moving body, so only joints and
+    /// free flight are solved (a hand moving in free air, objects falling); `None`: as many
+    /// as `substeps`. Joints at fewer sub-steps are softer (their stiffness is capped at a
+    /// quarter of the sub-step rate), which a hand touching nothing does not feel.
+    pub free_substeps: Option<u32>,
     /// contact stiffness between two moving bodies [Hz]
     pub contact_hertz: f32,
     /// contact stiffness against static and kinematic bodies [Hz]; stiffer because the
@@ -54,6 +59,7 @@ impl Default for Settings {
             gravity: Vec3::new(0.0, 0.0, -9.81),
             dt: 0.002,
             substeps: 4,
+            free_substeps: None,
             contact_hertz: 300.0,
             static_contact_hertz: 500.0,
             contact_damping_ratio: 5.0,
@@ -99,6 +105,11 @@ impl Settings {
         if self.substeps == 0 || self.substeps > 64 {
             return Err(format!("substeps must be between 1 and 64, got {}", self.substeps));
         }
+        if let Some(n) = self.free_substeps {
+            if n == 0 || n > self.substeps {
+                return Err(format!("free_substeps must be between 1 and substeps ({}), got {n}", self.substeps));
+            }
+        }
         positive("contact_hertz", self.contact_hertz)?;
         positive("static_contact_hertz", self.static_contact_hertz)?;
         non_negative("contact_damping_ratio", self.contact_damping_ratio)?;
@@ -115,7 +126,16 @@ impl Settings {
         Ok(())
     }
 
-    /// sub-step length [s]
+    /// sub-steps of a step that solves contacts (`true`) or only joints and free flight
+    pub fn substeps_for(&self, contacts: bool) -> u32 {
+        if contacts {
+            self.substeps
+        } else {
+            self.free_substeps.unwrap_or(self.substeps)
+        }
+    }
+
+    /// sub-step length of a step that solves contacts [s]; contact forces are read with it
     pub fn substep_dt(&self) -> f32 {
         self.dt / self.substeps as f32
     }

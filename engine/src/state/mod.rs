@@ -29,6 +29,20 @@ pub struct JointImpulses {
     pub upper: f32,
 }
 
+impl JointImpulses {
+    /// every impulse times `k` (the same impulses over a sub-step `k` times as long)
+    pub fn scaled(self, k: f32) -> JointImpulses {
+        JointImpulses {
+            linear: self.linear * k,
+            angular: self.angular * k,
+            motor: self.motor * k,
+            spring: self.spring * k,
+            lower: self.lower * k,
+            upper: self.upper * k,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct State {
     /// simulated time [s]

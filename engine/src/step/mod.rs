@@ -140,7 +140,6 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
 
     // prepare
     prepare_bodies(model, state, ws);
-    let contact_step = ContactStep::new(settings);
     // colour the manifolds that involve a moving body, then build their constraints in
     // colour order
     ws.active_manifolds.clear();
@@ -149,6 +148,9 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
             ws.active_manifolds.push(k as u32);
         }
     }
+    // a step without contacts to solve may take fewer sub-steps (`Settings::free_substeps`)
+    let substeps = settings.substeps_for(!ws.active_manifolds.is_empty());
+    let contact_step = ContactStep::new(settings, substeps);
     let manifolds = &state.manifolds;
     ws.colouring.colour(ws.active_manifolds.iter().map(|&k| (manifolds[k as usize].a, manifolds[k as usize].b)), &ws.bodies);
     for slot in ws.colouring.order.iter_mut() {
@@ -179,11 +181,13 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     }
     let h = contact_step.h;
     let joint_soft = Softness::new(settings.joint_hertz.min(0.25 / h), settings.joint_damping_ratio, h);
-    prepare_joints(model, state, ws, joint_soft, h);
+    // stored joint impulses are per sub-step of a contact step: rescaled to this step's
+    let impulse_scale = h / settings.substep_dt();
+    prepare_joints(model, state, ws, joint_soft, h, impulse_scale);
     let t_prepare = ws.timing.then(Instant::now);
 
     // sub-steps: all warm starts before any solve, so every solver sees every stored impulse
-    for _ in 0..settings.substeps {
+    for _ in 0..substeps {
         integrate_velocities(&mut ws.bodies, settings.gravity, h);
         joint::warm_start(&ws.joints, &mut ws.bodies);
         joint::warm_start_couplings(&ws.couplings, &ws.joints, &mut ws.bodies);
@@ -191,7 +195,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
         contact::warm_start(&ws.contacts, &mut ws.bodies);
         rolling::warm_start(&ws.rolling, &mut ws.bodies);
         solve_all::<true>(ws, &contact_step, joint_soft);
-        integrate_positions(&mut ws.bodies, h, integrate::MAX_ROTATION_PER_STEP / settings.substeps as f32);
+        integrate_positions(&mut ws.bodies, h, integrate::MAX_ROTATION_PER_STEP / substeps as f32);
         solve_all::<false>(ws, &contact_step, joint_soft);
     }
     contact_wide::apply_restitution(&contact_step, &mut ws.wide_contacts, &mut ws.bodies);
@@ -203,7 +207,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     contact::store_impulses(&ws.contacts, &mut state.manifolds);
     rolling::store_impulses(&ws.rolling, &mut state.manifolds);
     finalize_bodies(&ws.bodies, state);
-    store_joints(model, state, ws, h);
+    store_joints(model, state, ws, h, 1.0 / impulse_scale);
     if settings.sleeping {
         ws.islands.sleep(model, state);
     }
@@ -234,7 +238,7 @@ fn solve_all<const USE_BIAS: bool>(ws: &mut Workspace, contact_step: &ContactSte
 }
 
 /// Joint and coupling constraints from the state at the start of the step.
-fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softness, h: f32) {
+fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softness, h: f32, impulse_scale: f32) {
     ws.joints.clear();
     ws.couplings.clear();
     for i in 0..model.joints.len() {
@@ -247,7 +251,7 @@ fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softne
             &ws.inv_inertia,
             state.joint_motor[i],
             state.joint_spring_rest[i],
-            state.joint_impulses[i],
+            state.joint_impulses[i].scaled(impulse_scale),
             soft,
             h,
         );
@@ -261,15 +265,16 @@ fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softne
             ratio: c.ratio,
             offset: c.offset,
             max_effort: c.max_effort,
-            impulse: state.coupling_impulse[i],
+            impulse: state.coupling_impulse[i] * impulse_scale,
         });
     }
 }
 
-/// Joint impulses back into the state for warm starting, and the joint readings.
-fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32) {
+/// Joint impulses back into the state for warm starting (scaled by `to_stored`, to a contact
+/// step's sub-step), and the joint readings.
+fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32, to_stored: f32) {
     for (i, j) in ws.joints.iter().enumerate() {
-        state.joint_impulses[i] = j.impulses;
+        state.joint_impulses[i] = j.impulses.scaled(to_stored);
         state.joint_motor_effort[i] = j.impulses.motor / h;
         state.joint_spring_effort[i] = j.impulses.spring / h;
         let (q, rate) = joint::measure(model, i, &state.body_center, &state.body_rotation, &state.body_velocity, &state.body_angular_velocity);
@@ -277,7 +282,7 @@ fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32) {
         state.joint_velocity[i] = rate;
     }
     for (i, c) in ws.couplings.iter().enumerate() {
-        state.coupling_impulse[i] = c.impulse;
+        state.coupling_impulse[i] = c.impulse * to_stored;
     }
 }
 

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use engine::step::StageTimes;
-use engine::{BodyId, Model, ModelBuilder, Quat, State, Vec3, Workspace};
+use engine::{BodyId, Model, ModelBuilder, Quat, Settings, State, Vec3, Workspace};
 
 use super::recorder::Recorder;
 use crate::hands::{Grip, HandBodies, HandController, HandError, HandParams, HandStatus};
@@ -30,12 +30,21 @@ pub struct TrialModel {
     pub home: (Vec3, Quat),
 }
 
+/// Sub-steps of a trial's steps in which no contact involves a moving body: the hand in free
+/// air, released objects falling (`engine::Settings::free_substeps`). Those are most of an APT
+/// or PTA trial's steps; at 1 instead of 4 the trials benchmark ran 1.4-1.8x the simulated
+/// seconds per wall second on APT and PTA cells (1.2-1.7x on OPO), and the medium OPO sweep
+/// held p in 580 of 1,200 rounds instead of 571 (cells moved by at most 3 of 20 either way,
+/// as any change of rounding moves them). The settled scenes keep every sub-step.
+const FREE_SUBSTEPS: u32 = 1;
+
 impl TrialModel {
     /// Scene and hand in one model, the hand fully open at its home pose above the source bin.
     pub fn build(scene: &SettledScene, hand: &HandParams) -> Result<TrialModel, String> {
         let layout = scene.spec.layout;
         let home = home_pose(&layout);
-        let mut builder = ModelBuilder::new(scene.spec.settings.clone());
+        let settings = Settings { free_substeps: Some(FREE_SUBSTEPS), ..scene.spec.settings.clone() };
+        let mut builder = ModelBuilder::new(settings);
         let bodies = scene.add_to(&mut builder);
         let hand_bodies = hand.add_to(&mut builder, home.0, home.1, HAND_GROUP);
         let model = builder.build().map_err(|e| format!("trial model: {e}"))?;

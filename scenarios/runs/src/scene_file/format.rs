@@ -31,6 +31,7 @@ pub(super) struct WorldToml {
     pub dt: Option<f32>,
     pub sleeping: Option<bool>,
     pub substeps: Option<u32>,
+    pub free_substeps: Option<u32>,
     pub contact_hertz: Option<f32>,
     pub static_contact_hertz: Option<f32>,
     pub contact_damping_ratio: Option<f32>,
@@ -69,6 +70,9 @@ impl WorldToml {
         );
         if let Some(g) = self.gravity {
             s.gravity = Vec3::from_array(g);
+        }
+        if let Some(n) = self.free_substeps {
+            s.free_substeps = Some(n);
         }
         s
     }

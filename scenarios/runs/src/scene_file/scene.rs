@@ -241,11 +241,12 @@ mod tests {
 
     #[test]
     fn world_keys_set_the_settings_of_the_same_name() {
-        let s = scene("[world]\ngravity = [0, 0, -1.62]\ndt = 0.001\nsleeping = false\nsubsteps = 8\ncontact_hertz = 60\nstatic_contact_hertz = 90.0\ncontact_damping_ratio = 2.0\ncontact_push_max_velocity = 0.25\nallowed_penetration = 0.0002\nspeculative_distance = 0.003\nrestitution_threshold = 0.5\nsleep_linear_velocity = 0.01\nsleep_angular_velocity = 0.2\ntime_to_sleep = 1.0\ndivergence_speed = 50.0\n");
+        let s = scene("[world]\ngravity = [0, 0, -1.62]\ndt = 0.001\nsleeping = false\nsubsteps = 8\nfree_substeps = 2\ncontact_hertz = 60\nstatic_contact_hertz = 90.0\ncontact_damping_ratio = 2.0\ncontact_push_max_velocity = 0.25\nallowed_penetration = 0.0002\nspeculative_distance = 0.003\nrestitution_threshold = 0.5\nsleep_linear_velocity = 0.01\nsleep_angular_velocity = 0.2\ntime_to_sleep = 1.0\ndivergence_speed = 50.0\n");
         let expected = Settings {
             gravity: Vec3::new(0.0, 0.0, -1.62),
             dt: 0.001,
             substeps: 8,
+            free_substeps: Some(2),
             contact_hertz: 60.0,
             static_contact_hertz: 90.0,
             contact_damping_ratio: 2.0,
@@ -275,14 +276,14 @@ mod tests {
             let value = match key {
                 "gravity" => "[0.0, 0.0, -1.0]",
                 "sleeping" => "false",
-                "substeps" => "2",
+                "substeps" | "free_substeps" => "2",
                 _ => "0.01",
             };
             let s = Scene::from_toml_str(&format!("[world]\n{key} = {value}\n"), "README.md").unwrap_or_else(|e| panic!("{e}"));
             assert_ne!(s.settings, Settings::default(), "{key} changed nothing");
             keys.push(key);
         }
-        assert_eq!(keys.len(), 15, "gravity, dt, sleeping and the 12 optional settings: {keys:?}");
+        assert_eq!(keys.len(), 16, "gravity, dt, sleeping and the 13 optional settings: {keys:?}");
     }
 
     #[test]
