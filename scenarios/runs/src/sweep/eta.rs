@@ -30,24 +30,25 @@ use scenarios::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialStatus};
 
 /// Seconds per unit of work of the built-in hands' baseline cells, per protocol and
 /// scenario, averaged over the `paper` preset's shapes and targets (`cargo bench --bench
-/// trials -- --project-paper`, 2026-12-16, 2 threads busy, commit dd01331). Only their
-/// ratios matter: the running estimate scales them to the machine it runs on.
+/// trials -- --project-paper`, 2026-12-19, 2 threads busy, commit ccde57d: one free
+/// sub-step in steps without contacts). Only their ratios matter: the running estimate
+/// scales them to the machine it runs on.
 const PRIORS: [(Protocol, &str, Scenario, f64); 15] = [
-    (Protocol::Opo, "barrett_bh8", Scenario::Pile, 0.3021),
-    (Protocol::Opo, "barrett_bh8", Scenario::Surface, 0.1370),
-    (Protocol::Opo, "robotiq_2f85", Scenario::Pile, 0.1200),
-    (Protocol::Opo, "robotiq_2f85", Scenario::Surface, 0.0501),
-    (Protocol::Opo, "softhand2", Scenario::Surface, 0.2395),
-    (Protocol::Apt, "barrett_bh8", Scenario::Pile, 2.8924),
-    (Protocol::Apt, "barrett_bh8", Scenario::Surface, 1.0229),
-    (Protocol::Apt, "robotiq_2f85", Scenario::Pile, 0.3218),
-    (Protocol::Apt, "robotiq_2f85", Scenario::Surface, 0.1609),
-    (Protocol::Apt, "softhand2", Scenario::Surface, 1.7197),
-    (Protocol::Pta, "barrett_bh8", Scenario::Pile, 0.7134),
-    (Protocol::Pta, "barrett_bh8", Scenario::Surface, 0.7033),
-    (Protocol::Pta, "robotiq_2f85", Scenario::Pile, 0.3722),
-    (Protocol::Pta, "robotiq_2f85", Scenario::Surface, 0.1706),
-    (Protocol::Pta, "softhand2", Scenario::Surface, 1.0993),
+    (Protocol::Opo, "barrett_bh8", Scenario::Pile, 0.3404),
+    (Protocol::Opo, "barrett_bh8", Scenario::Surface, 0.1238),
+    (Protocol::Opo, "robotiq_2f85", Scenario::Pile, 0.1175),
+    (Protocol::Opo, "robotiq_2f85", Scenario::Surface, 0.0364),
+    (Protocol::Opo, "softhand2", Scenario::Surface, 0.2044),
+    (Protocol::Apt, "barrett_bh8", Scenario::Pile, 3.2321),
+    (Protocol::Apt, "barrett_bh8", Scenario::Surface, 1.0877),
+    (Protocol::Apt, "robotiq_2f85", Scenario::Pile, 0.2801),
+    (Protocol::Apt, "robotiq_2f85", Scenario::Surface, 0.1276),
+    (Protocol::Apt, "softhand2", Scenario::Surface, 1.6938),
+    (Protocol::Pta, "barrett_bh8", Scenario::Pile, 0.7928),
+    (Protocol::Pta, "barrett_bh8", Scenario::Surface, 0.6992),
+    (Protocol::Pta, "robotiq_2f85", Scenario::Pile, 0.3951),
+    (Protocol::Pta, "robotiq_2f85", Scenario::Surface, 0.1522),
+    (Protocol::Pta, "softhand2", Scenario::Surface, 1.0171),
 ];
 
 /// The prior seconds per unit of a group, if the table has it.
