@@ -43,3 +43,32 @@ fn a_cylinder_dropped_tilted_falls_flat_and_stops() {
     let cylinder = ShapeDef::Cylinder { radius: 0.015, half_height: 0.03 };
     comes_to_rest("tilted cylinder", cylinder, 0.06, Quat::from_rotation_x(30f32.to_radians()), 0.015);
 }
+
+/// A 35 mm ball set moving along the ground at 1 cm/s for 4 s: its speed at the end.
+fn ball_speed_after(spin: bool) -> f32 {
+    let r = 0.0175;
+    let mut b = builder(false);
+    let m = material(&mut b, "m", 0.5, 0.0);
+    ground(&mut b, m);
+    let ball = dynamic(&mut b, "ball", ShapeDef::Sphere { radius: r }, m, Vec3::new(0.0, 0.0, r), Quat::IDENTITY);
+    let mut w = world(b);
+    let model = w.model.clone();
+    let w0 = if spin { 0.01 / r } else { 0.0 };
+    w.state.set_body_velocity(&model, ball, Vec3::new(0.01, 0.0, 0.0), Vec3::new(0.0, w0, 0.0));
+    for _ in 0..steps_for(4.0) {
+        w.step();
+    }
+    w.state.body_velocity[ball as usize].length()
+}
+
+/// Rolling without resistance keeps a ball's energy; sliding, friction brings it to rolling at
+/// 5/7 of its speed (angular momentum about the contact point is kept: m v r = (2/5 + 1) m r^2
+/// w). Before contacts of curved shapes were collided every step, the kept contact point lagged
+/// behind the ball and spun it up: 1 cm/s became 4.4 cm/s in 3 s.
+#[test]
+fn a_rolling_ball_keeps_its_speed_and_a_sliding_one_rolls_at_five_sevenths() {
+    let rolling = ball_speed_after(true);
+    assert!((rolling - 0.01).abs() < 1e-4, "rolling at 1 cm/s, after 4 s: {rolling} m/s");
+    let sliding = ball_speed_after(false);
+    assert!((sliding - 0.01 * 5.0 / 7.0).abs() < 1e-4, "sliding at 1 cm/s, rolling after 4 s at {sliding} m/s, expected {}", 0.01 * 5.0 / 7.0);
+}

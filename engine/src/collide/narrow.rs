@@ -7,7 +7,7 @@ use glam::Vec3;
 use super::broad::{is_active, BroadPhase};
 use super::manifold::{ContactPoint, Manifold, MAX_MANIFOLD_POINTS};
 use super::pair::{collide, PairScratch, Placed, RawContact, RawPoint};
-use crate::model::Model;
+use crate::model::{Model, ShapeKind};
 use crate::state::State;
 
 #[derive(Default)]
@@ -82,6 +82,8 @@ impl NarrowPhase {
         let relative_rotation = inv_rot_a * pb.rotation;
         if let Some(old) = previous {
             if old.point_count > 0
+                && !curved(model.body_shape[a].kind)
+                && !curved(model.body_shape[b].kind)
                 && old.relative_position.distance_squared(relative_position) < REUSE_DISTANCE * REUSE_DISTANCE
                 && old.relative_rotation.dot(relative_rotation).abs() > REUSE_COS_HALF_ANGLE
             {
@@ -148,6 +150,19 @@ impl NarrowPhase {
         }
         self.next.push(m);
     }
+}
+
+/// Whether a shape's surface is curved all over, so that the contact point moves over it as
+/// it rolls. A reused manifold keeps its points fixed on both bodies: on a rolling ball the
+/// kept point lags behind the true one, below and behind the centre, and the normal force
+/// there spins the ball up (a negative rolling resistance of up to `REUSE_DISTANCE`): a ball
+/// set rolling at 1 cm/s on the ground sped up to 4.4 cm/s in 3 s, two balls pushed apart by
+/// a 0.1 mm overlap to 4.5 cm/s, and a woken pile of 30 never fell asleep. These pairs are
+/// collided every step (`tests/round_shapes_rest.rs`). Cylinders and cones keep the reuse for
+/// now: their pairs go through parry's general manifold, which, recomputed every step,
+/// jittered under the SoftHand-2's grip on a cylinder (1.1 mm/s rms, the close never stalled).
+fn curved(kind: ShapeKind) -> bool {
+    matches!(kind, ShapeKind::Sphere | ShapeKind::Capsule | ShapeKind::Ellipsoid)
 }
 
 /// A manifold is reused while b has moved less than this relative to a since its geometry was
