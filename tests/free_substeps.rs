@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use mogbench::engine::{BodyDef, BodyKind, Frame, JointDef, JointKind, ModelBuilder, Quat, Settings, ShapeDef, Vec3, World};
+use mogbench::engine::{ModelBuilder, Quat, Settings, Vec3, World};
 
 fn with_free(free: Option<u32>) -> ModelBuilder {
     ModelBuilder::new(Settings { sleeping: false, free_substeps: free, ..Settings::default() })
@@ -79,30 +79,15 @@ fn free_flight_takes_the_free_sub_steps_and_lands_where_it_did() {
 fn pendulum_period(free: Option<u32>) -> (f32, f32) {
     let len = 0.2;
     let mut b = with_free(free);
-    let m = material(&mut b, "m", 0.5, 0.0);
-    let anchor = b.add_body(BodyDef::new("anchor", BodyKind::Static, cube(0.01)).with_material(m).at(Vec3::new(0.0, 0.0, 1.0), Quat::IDENTITY));
-    let tilt = Quat::from_rotation_y(5f32.to_radians());
-    let centre = Vec3::new(0.0, 0.0, 1.0) + tilt * Vec3::new(0.0, 0.0, -0.5 * len);
-    let rod = b
-        .add_body(BodyDef::new("rod", BodyKind::Dynamic, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.005, 0.5 * len) }).with_material(m).at(centre, tilt));
-    let axis = Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
-    let j =
-        b.add_joint(JointDef::new("pivot", JointKind::Revolute, anchor, rod, Frame::new(Vec3::ZERO, axis), Frame::new(Vec3::new(0.0, 0.0, 0.5 * len), axis)));
+    let (rod, j) = add_pendulum(&mut b, len, 5f32.to_radians());
     let mut w = world(b);
     let model = w.model.clone();
-    let (mut crossings, mut drift) = (Vec::new(), 0.0f32);
+    let mut drift = 0.0f32;
     w.step();
-    let mut prev = w.state.joint_position[j as usize];
-    for _ in 0..steps_for(4.0) {
-        w.step();
-        let q = w.state.joint_position[j as usize];
-        if prev > 0.0 && q <= 0.0 {
-            crossings.push(w.state.time as f32 - 0.002 * q / (q - prev));
-        }
-        prev = q;
+    let crossings = downward_crossings(&mut w, j, 4.0, |w| {
         let top = w.state.body_position(&model, rod) + w.state.body_rotation[rod as usize] * Vec3::new(0.0, 0.0, 0.5 * len);
         drift = drift.max((top - Vec3::new(0.0, 0.0, 1.0)).length());
-    }
+    });
     assert!(crossings.len() >= 3, "{crossings:?}");
     ((crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f32, drift)
 }

@@ -5,21 +5,10 @@ mod common;
 use common::*;
 use mogbench::engine::{BodyDef, BodyKind, CouplingDef, Frame, JointDef, JointKind, MassDef, ModelBuilder, MotorCommand, Quat, ShapeDef, SpringDef, Vec3};
 
-/// A rod of length `len` hanging from a static anchor by a revolute joint about world y at
-/// its top end; returns the builder, the rod and the joint.
+/// `common::add_pendulum` in a world of its own; returns the builder, the rod and the joint.
 fn pendulum(len: f32, start_angle: f32) -> (ModelBuilder, u32, u32) {
     let mut b = builder(false);
-    let m = material(&mut b, "m", 0.5, 0.0);
-    let anchor = b.add_body(BodyDef::new("anchor", BodyKind::Static, cube(0.01)).with_material(m).at(Vec3::new(0.0, 0.0, 1.0), Quat::IDENTITY));
-    let tilt = Quat::from_rotation_y(start_angle);
-    let centre = Vec3::new(0.0, 0.0, 1.0) + tilt * Vec3::new(0.0, 0.0, -0.5 * len);
-    let rod = b
-        .add_body(BodyDef::new("rod", BodyKind::Dynamic, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.005, 0.5 * len) }).with_material(m).at(centre, tilt));
-    // joint frame z along world y: rotate z onto y
-    let axis = Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
-    let frame_a = Frame::new(Vec3::ZERO, axis);
-    let frame_b = Frame::new(Vec3::new(0.0, 0.0, 0.5 * len), axis);
-    let j = b.add_joint(JointDef::new("pivot", JointKind::Revolute, anchor, rod, frame_a, frame_b));
+    let (rod, j) = add_pendulum(&mut b, len, start_angle);
     (b, rod, j)
 }
 
@@ -29,20 +18,9 @@ fn physical_pendulum_has_period_two_pi_root_two_l_over_three_g() {
     let (b, _rod, j) = pendulum(len, 5f32.to_radians());
     let mut w = world(b);
     // times of downward zero crossings of the joint angle
-    let mut crossings = Vec::new();
     w.step();
     let start = w.state.joint_position[j as usize];
-    let mut prev = start;
-    for _ in 0..steps_for(4.0) {
-        w.step();
-        let q = w.state.joint_position[j as usize];
-        if prev > 0.0 && q <= 0.0 {
-            // interpolate the crossing inside the step
-            let t = w.state.time as f32 - 0.002 * q / (q - prev);
-            crossings.push(t);
-        }
-        prev = q;
-    }
+    let crossings = downward_crossings(&mut w, j, 4.0, |_| {});
     assert!(crossings.len() >= 3, "{crossings:?} (start angle {start})");
     let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f32;
     let expected = std::f32::consts::TAU * (2.0 * len / (3.0 * G)).sqrt();

@@ -57,6 +57,40 @@ pub fn steps_for(seconds: f32) -> usize {
     (seconds / 0.002).round() as usize
 }
 
+/// A rod of length `len` hanging from a static anchor at (0, 0, 1) by a revolute joint about
+/// world y at its top end, tilted by `start_angle`; returns the rod and the joint.
+pub fn add_pendulum(b: &mut ModelBuilder, len: f32, start_angle: f32) -> (u32, u32) {
+    let m = material(b, "m", 0.5, 0.0);
+    let anchor = b.add_body(BodyDef::new("anchor", BodyKind::Static, cube(0.01)).with_material(m).at(Vec3::new(0.0, 0.0, 1.0), Quat::IDENTITY));
+    let tilt = Quat::from_rotation_y(start_angle);
+    let centre = Vec3::new(0.0, 0.0, 1.0) + tilt * Vec3::new(0.0, 0.0, -0.5 * len);
+    let rod = b
+        .add_body(BodyDef::new("rod", BodyKind::Dynamic, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.005, 0.5 * len) }).with_material(m).at(centre, tilt));
+    // joint frame z along world y: rotate z onto y
+    let axis = Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    let frame_a = Frame::new(Vec3::ZERO, axis);
+    let frame_b = Frame::new(Vec3::new(0.0, 0.0, 0.5 * len), axis);
+    let j = b.add_joint(JointDef::new("pivot", JointKind::Revolute, anchor, rod, frame_a, frame_b));
+    (rod, j)
+}
+
+/// Steps `w` for `seconds` and returns the times joint `j`'s angle crossed zero going down,
+/// interpolated inside the step; `each` sees the world after every step.
+pub fn downward_crossings(w: &mut World, j: u32, seconds: f32, mut each: impl FnMut(&World)) -> Vec<f32> {
+    let mut crossings = Vec::new();
+    let mut prev = w.state.joint_position[j as usize];
+    for _ in 0..steps_for(seconds) {
+        w.step();
+        let q = w.state.joint_position[j as usize];
+        if prev > 0.0 && q <= 0.0 {
+            crossings.push(w.state.time as f32 - 0.002 * q / (q - prev));
+        }
+        prev = q;
+        each(w);
+    }
+    crossings
+}
+
 /// A prismatic joint "slide" from `a` to `b` along world x, anchored at `at_a` and `at_b` in
 /// their frames, its motor capped at `motor_cap` [N] and its travel limited to +-`limit` [m].
 pub fn slide_along_x(a: u32, b: u32, at_a: Vec3, at_b: Vec3, motor_cap: f32, limit: f32) -> JointDef {

@@ -137,6 +137,11 @@ impl Settings {
 
     /// sub-step length of a step that solves contacts [s]; contact forces are read with it
     pub fn substep_dt(&self) -> f32 {
-        self.dt / self.substeps as f32
+        self.substep_dt_of(self.substeps)
+    }
+
+    /// sub-step length of a step of `substeps` sub-steps [s]
+    pub fn substep_dt_of(&self, substeps: u32) -> f32 {
+        self.dt / substeps as f32
     }
 }

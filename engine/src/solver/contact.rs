@@ -92,7 +92,7 @@ pub struct ContactStep {
 impl ContactStep {
     /// The contact step of a step of `substeps` sub-steps.
     pub fn new(settings: &Settings, substeps: u32) -> ContactStep {
-        let h = settings.dt / substeps as f32;
+        let h = settings.substep_dt_of(substeps);
         // a spring stiffer than a quarter of the sub-step rate is no longer resolved by it
         let cap = 0.25 / h;
         let zeta = settings.contact_damping_ratio;

@@ -32,10 +32,11 @@ pub struct TrialModel {
 
 /// Sub-steps of a trial's steps in which no contact involves a moving body: the hand in free
 /// air, released objects falling (`engine::Settings::free_substeps`). Those are most of an APT
-/// or PTA trial's steps; at 1 instead of 4 the trials benchmark ran 1.4-1.8x the simulated
-/// seconds per wall second on APT and PTA cells (1.2-1.7x on OPO), and the medium OPO sweep
-/// held p in 580 of 1,200 rounds instead of 571 (cells moved by at most 3 of 20 either way,
-/// as any change of rounding moves them). The settled scenes keep every sub-step.
+/// or PTA trial's steps where the piles sleep; at 1 instead of 4 (measured at ccde57d) the
+/// trials benchmark ran 1.4-1.8x the simulated seconds per wall second on APT and PTA cells
+/// (1.2-1.7x on OPO), and the medium OPO sweep held p in 580 of 1,200 rounds instead of 571
+/// (cells moved by at most 3 of 20 either way, as any change of rounding moves them). The
+/// settled scenes keep every sub-step.
 const FREE_SUBSTEPS: u32 = 1;
 
 impl TrialModel {

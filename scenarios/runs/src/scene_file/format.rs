@@ -71,9 +71,7 @@ impl WorldToml {
         if let Some(g) = self.gravity {
             s.gravity = Vec3::from_array(g);
         }
-        if let Some(n) = self.free_substeps {
-            s.free_substeps = Some(n);
-        }
+        s.free_substeps = self.free_substeps.or(s.free_substeps);
         s
     }
 }
