@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use mogbench::engine::{Quat, ShapeDef, Vec3};
+use mogbench::engine::{Quat, ShapeDef, Vec3, World};
 
 /// Drops one body on the floor from height `z` turned by `rotation`, runs 3 s, and checks it
 /// has stopped (below 1 mm/s, its rim too) with its centre at `rest_z` within 0.3 mm.
@@ -71,4 +71,32 @@ fn a_rolling_ball_keeps_its_speed_and_a_sliding_one_rolls_at_five_sevenths() {
     assert!((rolling - 0.01).abs() < 1e-4, "rolling at 1 cm/s, after 4 s: {rolling} m/s");
     let sliding = ball_speed_after(false);
     assert!((sliding - 0.01 * 5.0 / 7.0).abs() < 1e-4, "sliding at 1 cm/s, rolling after 4 s at {sliding} m/s, expected {}", 0.01 * 5.0 / 7.0);
+}
+
+/// An ellipsoid (radii 20, 15, 10 mm) lying on its short axis, set rocking about its long one
+/// at 3 rad/s: rocking without slip or rolling resistance keeps its energy, less what friction
+/// takes. Before rolling pairs were collided half a step ahead, the lever arms of its contact
+/// lagged behind the moving contact point and fed the rocking: +27 uJ in 5 s at dt = 2 ms, the
+/// swing growing until it rolled over (the energy is of the order of 1 uJ).
+#[test]
+fn a_rocking_ellipsoid_does_not_gain_energy() {
+    let radii = Vec3::new(0.02, 0.015, 0.01);
+    let mut b = builder(false);
+    let m = material(&mut b, "m", 0.5, 0.0);
+    ground(&mut b, m);
+    let body = dynamic(&mut b, "ellipsoid", ShapeDef::Ellipsoid { radii }, m, Vec3::new(0.0, 0.0, radii.z), Quat::IDENTITY);
+    let mut w = world(b);
+    let model = w.model.clone();
+    w.state.set_body_velocity(&model, body, Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0));
+    let mass = model.body_mass()[body as usize] as f64;
+    let energy = |w: &World| w.state.kinetic_energy(&model) + mass * 9.81 * (w.state.body_center[body as usize].z - radii.z) as f64;
+    w.run_for(1.0);
+    let start = energy(&w);
+    let mut most = start;
+    for _ in 0..steps_for(5.0) {
+        w.step();
+        most = most.max(energy(&w));
+    }
+    println!("rocking ellipsoid: energy {:.3} uJ after 1 s, at most {:.3} uJ over the next 5 s", start * 1e6, most * 1e6);
+    assert!(most < start + 2e-7, "the rocking gained energy: {:.3} uJ after 1 s, up to {:.3} uJ later", start * 1e6, most * 1e6);
 }

@@ -80,10 +80,10 @@ impl NarrowPhase {
         let inv_rot_a = pa.rotation.inverse();
         let relative_position = inv_rot_a * (pb.position - pa.position);
         let relative_rotation = inv_rot_a * pb.rotation;
+        let rolling = curved(model.body_shape[a].kind) || curved(model.body_shape[b].kind);
         if let Some(old) = previous {
             if old.point_count > 0
-                && !curved(model.body_shape[a].kind)
-                && !curved(model.body_shape[b].kind)
+                && !rolling
                 && old.relative_position.distance_squared(relative_position) < REUSE_DISTANCE * REUSE_DISTANCE
                 && old.relative_rotation.dot(relative_rotation).abs() > REUSE_COS_HALF_ANGLE
             {
@@ -91,7 +91,14 @@ impl NarrowPhase {
                 return;
             }
         }
-        collide(pa, pb, prediction, &mut self.scratch, &mut self.raw);
+        // where a contact point moves over a curved surface as the bodies roll, its lever arms
+        // are taken at the middle of the step (see `MidStep`)
+        let mid = rolling.then(|| MidStep::new(model, state, a, b));
+        let (ca, cb) = match &mid {
+            Some(m) => (m.placed(model, a, 0), m.placed(model, b, 1)),
+            None => (pa, pb),
+        };
+        collide(ca, cb, prediction, &mut self.scratch, &mut self.raw);
         if self.raw.count == 0 {
             return;
         }
@@ -111,19 +118,26 @@ impl NarrowPhase {
             relative_position,
             relative_rotation,
         };
-        let inv_rot_b = pb.rotation.inverse();
+        let (inv_rot_a, inv_rot_b) = (ca.rotation.inverse(), cb.rotation.inverse());
+        let centre = |i: usize, k: usize| mid.as_ref().map_or(state.body_center[i], |m| m.center[k]);
+        let (centre_a, centre_b) = (centre(a, 0), centre(b, 1));
         for (slot, raw) in manifold.point.iter_mut().zip(chosen.iter()) {
             let p: &RawPoint = &self.raw.points[*raw];
             // solve at the midpoint so both anchors see the same lever arm
-            let mid = 0.5 * (p.on_a + p.on_b);
+            let at = 0.5 * (p.on_a + p.on_b);
+            let (anchor_a, anchor_b) = (at - centre_a, at - centre_b);
+            let separation = match &mid {
+                Some(m) => m.separation_at_start(p.separation, self.raw.normal, anchor_a, anchor_b),
+                None => p.separation,
+            };
             *slot = ContactPoint {
-                anchor_a: mid - state.body_center[a],
-                anchor_b: mid - state.body_center[b],
-                separation: p.separation,
+                anchor_a,
+                anchor_b,
+                separation,
                 normal_impulse: 0.0,
                 tangent_impulse: Vec3::ZERO,
-                local_a: inv_rot_a * (p.on_a - pa.position),
-                local_b: inv_rot_b * (p.on_b - pb.position),
+                local_a: inv_rot_a * (p.on_a - ca.position),
+                local_b: inv_rot_b * (p.on_b - cb.position),
                 id: p.id,
             };
         }
@@ -163,6 +177,50 @@ impl NarrowPhase {
 /// jittered under the SoftHand-2's grip on a cylinder (1.1 mm/s rms, the close never stalled).
 fn curved(kind: ShapeKind) -> bool {
     matches!(kind, ShapeKind::Sphere | ShapeKind::Capsule | ShapeKind::Ellipsoid)
+}
+
+/// Two bodies half a step ahead, moved at the velocities they start the step with: where a
+/// rolling pair is collided. The solver keeps a point's lever arms fixed for a whole step, while
+/// on a curved surface the true contact moves over the bodies as they roll: on a rocking
+/// ellipsoid it runs ahead of where it was at the step's start, so levers taken there lag, make
+/// the restoring torque too large while it swings back and too small while it swings out, and
+/// feed the rocking with energy in proportion to the step (radii 20, 15, 10 mm rocking at 3
+/// rad/s on the floor: +27 uJ in 5 s at dt = 2 ms, +4.6 at 1 ms, +1.4 at 0.5 ms). Levers taken at
+/// the middle of the step are early for half of it and late for the other half, and the gain
+/// cancels (`tests/round_shapes_rest.rs`). The separation is carried back to the step's start
+/// along the pair's normal velocity, as the solver's sub-step estimate expects.
+struct MidStep {
+    half: f32,
+    /// the two bodies' centres of mass half a step ahead
+    center: [Vec3; 2],
+    rotation: [glam::Quat; 2],
+    velocity: [Vec3; 2],
+    angular_velocity: [Vec3; 2],
+}
+
+impl MidStep {
+    fn new(model: &Model, state: &State, a: usize, b: usize) -> Self {
+        let half = 0.5 * model.settings.dt;
+        let ahead = |i: usize| {
+            let (v, w) = (state.body_velocity[i], state.body_angular_velocity[i]);
+            (state.body_center[i] + half * v, glam::Quat::from_scaled_axis(half * w) * state.body_rotation[i], v, w)
+        };
+        let ((ca, qa, va, wa), (cb, qb, vb, wb)) = (ahead(a), ahead(b));
+        MidStep { half, center: [ca, cb], rotation: [qa, qb], velocity: [va, vb], angular_velocity: [wa, wb] }
+    }
+
+    /// body `i`'s shape placed half a step ahead (`k`: 0 for a, 1 for b)
+    fn placed<'m>(&self, model: &'m Model, i: usize, k: usize) -> Placed<'m> {
+        let rotation = self.rotation[k];
+        Placed { shape: &model.body_shape[i], position: self.center[k] - rotation * model.body_local_com[i], rotation }
+    }
+
+    /// The separation at the step's start of a point found `mid` apart half a step ahead, with
+    /// lever arms `ra`, `rb` and the normal `n` from a to b [m].
+    fn separation_at_start(&self, mid: f32, n: Vec3, ra: Vec3, rb: Vec3) -> f32 {
+        let point_velocity = |k: usize, r: Vec3| self.velocity[k] + self.angular_velocity[k].cross(r);
+        mid - self.half * (point_velocity(1, rb) - point_velocity(0, ra)).dot(n)
+    }
 }
 
 /// A manifold is reused while b has moved less than this relative to a since its geometry was
