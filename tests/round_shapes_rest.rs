@@ -100,3 +100,30 @@ fn a_rocking_ellipsoid_does_not_gain_energy() {
     println!("rocking ellipsoid: energy {:.3} uJ after 1 s, at most {:.3} uJ over the next 5 s", start * 1e6, most * 1e6);
     assert!(most < start + 2e-7, "the rocking gained energy: {:.3} uJ after 1 s, up to {:.3} uJ later", start * 1e6, most * 1e6);
 }
+
+/// A cylinder (r 15 mm, 60 mm long) lying on the ground, set rolling at 1 cm/s: its speed
+/// after 4 s. Rolling without resistance keeps it.
+fn cylinder_speed_after_rolling() -> f32 {
+    let r = 0.015;
+    let mut b = builder(false);
+    let m = material(&mut b, "m", 0.5, 0.0);
+    ground(&mut b, m);
+    let lying = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let cylinder = dynamic(&mut b, "cylinder", ShapeDef::Cylinder { radius: r, half_height: 0.03 }, m, Vec3::new(0.0, 0.0, r), lying);
+    let mut w = world(b);
+    let model = w.model.clone();
+    w.run_for(0.5);
+    w.state.set_body_velocity(&model, cylinder, Vec3::new(0.01, 0.0, 0.0), Vec3::new(0.0, 0.01 / r, 0.0));
+    w.run_for(4.0);
+    w.state.body_velocity[cylinder as usize].length()
+}
+
+/// A reused manifold keeps its points fixed on both bodies; on a rolling cylinder they lag
+/// behind the contact line and push it on, as on a ball: 1 cm/s became 3.8 cm/s in 4 s with
+/// the full reuse distance.
+#[test]
+fn a_rolling_cylinder_keeps_its_speed() {
+    let v = cylinder_speed_after_rolling();
+    println!("rolling cylinder: {v} m/s after 4 s");
+    assert!((v - 0.01).abs() < 1e-4, "rolling at 1 cm/s, after 4 s: {v} m/s");
+}

@@ -80,7 +80,7 @@ impl NarrowPhase {
         let inv_rot_a = pa.rotation.inverse();
         let relative_position = inv_rot_a * (pb.position - pa.position);
         let relative_rotation = inv_rot_a * pb.rotation;
-        let rolling = curved(model.body_shape[a].kind) || curved(model.body_shape[b].kind);
+        let rolling = curved(model.body_shape[a].kind) || curved(model.body_shape[b].kind) || rolls_on_the_ground(model, a, b);
         if let Some(old) = previous {
             if old.point_count > 0
                 && !rolling
@@ -172,9 +172,8 @@ impl NarrowPhase {
 /// there spins the ball up (a negative rolling resistance of up to `REUSE_DISTANCE`): a ball
 /// set rolling at 1 cm/s on the ground sped up to 4.4 cm/s in 3 s, two balls pushed apart by
 /// a 0.1 mm overlap to 4.5 cm/s, and a woken pile of 30 never fell asleep. These pairs are
-/// collided every step (`tests/round_shapes_rest.rs`). Cylinders and cones keep the reuse for
-/// now: their pairs go through parry's general manifold, which, recomputed every step,
-/// jittered under the SoftHand-2's grip on a cylinder (1.1 mm/s rms, the close never stalled).
+/// collided every step (`tests/round_shapes_rest.rs`), and so are cylinders and cones on the
+/// ground (`rolls_on_the_ground`).
 fn curved(kind: ShapeKind) -> bool {
     matches!(kind, ShapeKind::Sphere | ShapeKind::Capsule | ShapeKind::Ellipsoid)
 }
@@ -221,6 +220,21 @@ impl MidStep {
         let point_velocity = |k: usize, r: Vec3| self.velocity[k] + self.angular_velocity[k].cross(r);
         mid - self.half * (point_velocity(1, rb) - point_velocity(0, ra)).dot(n)
     }
+}
+
+/// Whether the pair is a cylinder or a cone on the ground, where it rolls: a reused manifold's
+/// points lag behind the contact line there as on a ball and push the body on, so these pairs
+/// are collided every step too. Other pairs of cylinders and cones keep the reuse: recomputed
+/// every step, parry's general manifold jittered under the SoftHand-2's grip on a cylinder (its
+/// fingers never stalled), and colliding cylinders and cones with one another every step as
+/// well made no pile sleep sooner. Woken settled piles of 30 (seeds 1 to 3, 5 s, a temporary
+/// test): cylinders 28, 10 and 14 awake after 5 s with kinetic energy 2.4-7.7e-6 J before; now
+/// two piles asleep within 1 and 3 s and 5 awake in the third at 2.5e-7 J; cones 23-26 awake
+/// at 5-12e-6 J before, 5-8 at 1.1-1.4e-8 J now.
+fn rolls_on_the_ground(model: &Model, a: usize, b: usize) -> bool {
+    let (ka, kb) = (model.body_shape[a].kind, model.body_shape[b].kind);
+    let rolls = |k: ShapeKind| matches!(k, ShapeKind::Cylinder | ShapeKind::Cone);
+    (rolls(ka) && kb == ShapeKind::HalfSpace) || (rolls(kb) && ka == ShapeKind::HalfSpace)
 }
 
 /// A manifold is reused while b has moved less than this relative to a since its geometry was

@@ -419,8 +419,10 @@ fn softhand_fingers_stop_where_they_touch_and_hold_a_cylinder() {
     // links go through parry's general manifold: issue 15) until its island sleeps, if it
     // does; an earlier check of its speed at the end, under 1 mm/s, passed only because it
     // happened to be asleep by then. Held means: at the lifted height, drifting less than a
-    // millimetre over the last 2 s, never faster than 2 cm/s (measured: 1.3 cm/s at the
-    // fastest; 5.9 cm/s before the joints' lock rows turned with their frames).
+    // millimetre over the last 2 s, never faster than 2 cm/s (measured: at rest, its island
+    // asleep, in 2 s windows from 1 to 3 s into the hold; before cylinders on the ground were
+    // collided every step it trembled at 2.4-2.8 mm/s rms in those windows and up to 3.8 cm/s
+    // from 2 s in; 5.9 cm/s before the joints' lock rows turned with their frames).
     sim.move_by(Vec3::new(0.0, 0.0, 0.1));
     sim.run(1.0);
     let z_start = sim.z(cyl);
