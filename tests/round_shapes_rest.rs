@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use mogbench::engine::{Quat, ShapeDef, Vec3, World};
+use mogbench::engine::{BodyDef, BodyKind, Quat, ShapeDef, Vec3, World};
 
 /// Drops one body on the floor from height `z` turned by `rotation`, runs 3 s, and checks it
 /// has stopped (below 1 mm/s, its rim too) with its centre at `rest_z` within 0.3 mm.
@@ -74,31 +74,57 @@ fn a_rolling_ball_keeps_its_speed_and_a_sliding_one_rolls_at_five_sevenths() {
 }
 
 /// An ellipsoid (radii 20, 15, 10 mm) lying on its short axis, set rocking about its long one
-/// at 3 rad/s: rocking without slip or rolling resistance keeps its energy, less what friction
+/// at 3 rad/s: rocking without slip or rolling resistance keeps its swing, less what friction
 /// takes. Before rolling pairs were collided half a step ahead, the lever arms of its contact
 /// lagged behind the moving contact point and fed the rocking: +27 uJ in 5 s at dt = 2 ms, the
-/// swing growing until it rolled over (the energy is of the order of 1 uJ).
+/// swing growing until it rolled over.
 #[test]
 fn a_rocking_ellipsoid_does_not_gain_energy() {
+    let (early, late) = rocking_ellipsoid_swing(false);
+    assert!(late > 0.0 && late <= early, "the swing grew from {early} rad/s to {late} rad/s");
+}
+
+/// The same on a box floor rocks as on the plane: the ellipsoid's pairs with anything but the
+/// ground go through EPA, whose normal was now and then hundredths of a radian off the face's;
+/// the swing in the sixth second was 1.225 rad/s on the box against 0.745 on the plane.
+#[test]
+fn a_rocking_ellipsoid_rocks_on_a_box_as_on_the_plane() {
+    let (_, on_plane) = rocking_ellipsoid_swing(false);
+    let (_, on_box) = rocking_ellipsoid_swing(true);
+    assert!((on_box - on_plane).abs() < 0.02 * on_plane, "swing in the sixth second: {on_box} rad/s on a box, {on_plane} on the plane");
+}
+
+/// The fastest swing (peak angular speed) in the second second and in the sixth [rad/s]. (Its
+/// energy is of the order of 1 uJ, and a few um more or less of contact depth move its
+/// potential energy by as much, so the swing is the measure.)
+fn rocking_ellipsoid_swing(on_a_box: bool) -> (f32, f32) {
     let radii = Vec3::new(0.02, 0.015, 0.01);
     let mut b = builder(false);
     let m = material(&mut b, "m", 0.5, 0.0);
-    ground(&mut b, m);
-    let body = dynamic(&mut b, "ellipsoid", ShapeDef::Ellipsoid { radii }, m, Vec3::new(0.0, 0.0, radii.z), Quat::IDENTITY);
+    if on_a_box {
+        let floor = BodyDef::new("floor", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(0.2, 0.2, 0.01) });
+        b.add_body(floor.with_material(m).at(Vec3::new(0.0, 0.0, -0.01), Quat::IDENTITY));
+    } else {
+        ground(&mut b, m);
+    }
+    let body = dynamic(&mut b, "ellipsoid", ShapeDef::Ellipsoid { radii }, m, Vec3::new(0.0, 0.0, radii.z + 1e-4), Quat::IDENTITY);
     let mut w = world(b);
     let model = w.model.clone();
     w.state.set_body_velocity(&model, body, Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0));
-    let mass = model.body_mass()[body as usize] as f64;
-    let energy = |w: &World| w.state.kinetic_energy(&model) + mass * 9.81 * (w.state.body_center[body as usize].z - radii.z) as f64;
-    w.run_for(1.0);
-    let start = energy(&w);
-    let mut most = start;
-    for _ in 0..steps_for(5.0) {
-        w.step();
-        most = most.max(energy(&w));
-    }
-    println!("rocking ellipsoid: energy {:.3} uJ after 1 s, at most {:.3} uJ over the next 5 s", start * 1e6, most * 1e6);
-    assert!(most < start + 2e-7, "the rocking gained energy: {:.3} uJ after 1 s, up to {:.3} uJ later", start * 1e6, most * 1e6);
+    let mut peak = |w: &mut World, seconds: f32| {
+        let mut most = 0.0f32;
+        for _ in 0..steps_for(seconds) {
+            w.step();
+            most = most.max(w.state.body_angular_velocity[body as usize].length());
+        }
+        most
+    };
+    peak(&mut w, 1.0);
+    let early = peak(&mut w, 1.0);
+    peak(&mut w, 3.0);
+    let late = peak(&mut w, 1.0);
+    println!("rocking ellipsoid (on a box: {on_a_box}): swing {early:.3} rad/s in the second second, {late:.3} in the sixth");
+    (early, late)
 }
 
 /// A cylinder (r 15 mm, 60 mm long) lying on the ground, set rolling at 1 cm/s: its speed

@@ -2,7 +2,8 @@
 //!
 //! Fast paths we own for the pairs a pile is made of (sphere-sphere, sphere-box, and a
 //! half-space against a sphere, box, capsule or ellipsoid); the ellipsoid against anything by
-//! GJK/EPA on its support map (one point: a smooth surface touches at one point); everything
+//! GJK/EPA on its support map, the normal refined against other shapes than ellipsoids (one
+//! point: a smooth surface touches at one point); everything
 //! else through parry3d's manifold generators, which clip polygonal features so flat faces
 //! rest on flat faces with several points.
 //!
@@ -221,20 +222,71 @@ fn ellipsoid_convex(a: Placed, b: Placed, prediction: f32, out: &mut RawContact)
     let pose_a = a.shape.parry_pose(a.position, a.rotation);
     let pose_b = b.shape.parry_pose(b.position, b.rotation);
     let pos12 = pose_a.inv_mul(&pose_b);
-    let contact = match (&b.shape.ellipsoid, &b.shape.parry) {
-        (Some(eb), _) => parry3d::query::details::contact_support_map_support_map(&pos12, ea, eb, prediction),
-        (None, Some(shape)) => match shape.as_support_map() {
-            Some(sb) => parry3d::query::details::contact_support_map_support_map(&pos12, ea, sb, prediction),
-            None => None,
-        },
-        (None, None) => None,
-    };
-    if let Some(c) = contact {
-        if c.dist <= prediction {
-            out.normal = pose_a.rotation * c.normal1;
-            out.push(pose_a * c.point1, pose_b * c.point2, c.dist, 0);
+    match (&b.shape.ellipsoid, &b.shape.parry) {
+        (Some(eb), _) => {
+            let Some(c) = parry3d::query::details::contact_support_map_support_map(&pos12, ea, eb, prediction) else { return };
+            if c.dist <= prediction {
+                out.normal = pose_a.rotation * c.normal1;
+                out.push(pose_a * c.point1, pose_b * c.point2, c.dist, 0);
+            }
+        }
+        (None, Some(shape)) => {
+            let Some(sb) = shape.as_support_map() else { return };
+            let Some(c) = parry3d::query::details::contact_support_map_support_map(&pos12, ea, sb, prediction) else { return };
+            // against a body with flat faces and edges, EPA's normal is refined (two smooth
+            // ellipsoids are left to EPA: refining their pairs too made ellipsoid piles 2.3
+            // times dearer)
+            let support_a = |d: Vec3| a.position + a.rotation * ea.support(a.rotation.inverse() * d);
+            let support_b = |d: Vec3| pose_b * sb.local_support_point(pose_b.rotation.inverse() * d);
+            let (normal, on_a, dist) = deepest_direction(support_a, support_b, pose_a.rotation * c.normal1);
+            if dist <= prediction {
+                out.normal = normal;
+                out.push(on_a, on_a + dist * normal, dist, 0);
+            }
+        }
+        (None, None) => {}
+    }
+}
+
+/// The contact normal of a smooth body a against a convex body b, refined from EPA's estimate
+/// `n0`: the direction that maximises the separation along it, s(n) = n . (b's furthest point
+/// along -n - a's furthest point along n) (the distance when apart, minus the depth when
+/// overlapping). EPA's normal is now and then far off: an ellipsoid (radii 20, 15, 10 mm)
+/// resting 1-10 um deep in a box floor got normals 0.018 and 0.072 rad off the face's, along
+/// which the two would overlap by 5 and 14 mm, and rocking on that floor its swing grew from
+/// 1.30 to 1.49 rad/s over 4 s where on the exact plane it decays (`tests/round_shapes_rest.rs`).
+/// A pattern search over the two tangent turns, from 0.02 rad down to 2e-5 (at most 64
+/// rounds), accepts only gains in s, so it never does worse than EPA. Returns the normal, a's
+/// point of contact and s there.
+fn deepest_direction(support_a: impl Fn(Vec3) -> Vec3, support_b: impl Fn(Vec3) -> Vec3, n0: Vec3) -> (Vec3, Vec3, f32) {
+    let separation = |n: Vec3| n.dot(support_b(-n) - support_a(n));
+    let mut n = n0.normalize();
+    let mut best = separation(n);
+    let mut step = 0.02f32;
+    // each round gains or halves the step: ten halvings and at most 54 gains of a step
+    for _ in 0..64 {
+        if step < 2e-5 {
+            break;
+        }
+        let (t1, t2) = n.any_orthonormal_pair();
+        let better = [t1, -t1, t2, -t2]
+            .into_iter()
+            .map(|t| (n + step * t).normalize())
+            .map(|m| (separation(m), m))
+            .fold(None, |acc: Option<(f32, Vec3)>, x| match acc {
+                Some(a) if a.0 >= x.0 => Some(a),
+                _ => Some(x),
+            })
+            .filter(|&(s, _)| s > best);
+        match better {
+            Some((s, m)) => {
+                best = s;
+                n = m;
+            }
+            None => step *= 0.5,
         }
     }
+    (n, support_a(n), best)
 }
 
 fn with_parry(a: Placed, b: Placed, prediction: f32, scratch: &mut PairScratch, out: &mut RawContact) {
