@@ -111,7 +111,7 @@ fn rocking_ellipsoid_swing(on_a_box: bool) -> (f32, f32) {
     let mut w = world(b);
     let model = w.model.clone();
     w.state.set_body_velocity(&model, body, Vec3::ZERO, Vec3::new(3.0, 0.0, 0.0));
-    let mut peak = |w: &mut World, seconds: f32| {
+    let peak = |w: &mut World, seconds: f32| {
         let mut most = 0.0f32;
         for _ in 0..steps_for(seconds) {
             w.step();
