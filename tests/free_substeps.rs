@@ -89,12 +89,12 @@ fn pendulum_period(free: Option<u32>) -> (f32, f32) {
         drift = drift.max((top - Vec3::new(0.0, 0.0, 1.0)).length());
     });
     assert!(crossings.len() >= 3, "{crossings:?}");
-    ((crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f32, drift)
+    (mean_period(&crossings), drift)
 }
 
 #[test]
 fn a_joint_in_free_air_keeps_its_period_at_one_sub_step() {
-    let expected = std::f32::consts::TAU * (2.0 * 0.2 / (3.0 * G)).sqrt();
+    let expected = rod_pendulum_period(0.2);
     for free in [None, Some(2), Some(1)] {
         let (period, drift) = pendulum_period(free);
         assert!((period - expected).abs() / expected < 0.02, "free_substeps {free:?}: period {period} s, expected {expected} s");

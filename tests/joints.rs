@@ -22,8 +22,8 @@ fn physical_pendulum_has_period_two_pi_root_two_l_over_three_g() {
     let start = w.state.joint_position[j as usize];
     let crossings = downward_crossings(&mut w, j, 4.0, |_| {});
     assert!(crossings.len() >= 3, "{crossings:?} (start angle {start})");
-    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f32;
-    let expected = std::f32::consts::TAU * (2.0 * len / (3.0 * G)).sqrt();
+    let period = mean_period(&crossings);
+    let expected = rod_pendulum_period(len);
     assert!((period - expected).abs() / expected < 0.02, "period {period} s, expected {expected} s");
     // the anchors stay together
     let model = w.model.clone();

@@ -44,21 +44,27 @@ fn a_cylinder_dropped_tilted_falls_flat_and_stops() {
     comes_to_rest("tilted cylinder", cylinder, 0.06, Quat::from_rotation_x(30f32.to_radians()), 0.015);
 }
 
-/// A 35 mm ball set moving along the ground at 1 cm/s for 4 s: its speed at the end.
-fn ball_speed_after(spin: bool) -> f32 {
-    let r = 0.0175;
+/// A body of radius `r` lying on the ground turned by `rotation`, left `settle` s to rest,
+/// then set moving along x at 1 cm/s, rolling (at 1 cm/s over r about y) if `spin`: its speed
+/// 4 s later.
+fn speed_after_rolling(shape: ShapeDef, r: f32, rotation: Quat, settle: f64, spin: bool) -> f32 {
     let mut b = builder(false);
     let m = material(&mut b, "m", 0.5, 0.0);
     ground(&mut b, m);
-    let ball = dynamic(&mut b, "ball", ShapeDef::Sphere { radius: r }, m, Vec3::new(0.0, 0.0, r), Quat::IDENTITY);
+    let body = dynamic(&mut b, "body", shape, m, Vec3::new(0.0, 0.0, r), rotation);
     let mut w = world(b);
     let model = w.model.clone();
-    let w0 = if spin { 0.01 / r } else { 0.0 };
-    w.state.set_body_velocity(&model, ball, Vec3::new(0.01, 0.0, 0.0), Vec3::new(0.0, w0, 0.0));
-    for _ in 0..steps_for(4.0) {
-        w.step();
-    }
-    w.state.body_velocity[ball as usize].length()
+    w.run_for(settle);
+    let spin = if spin { 0.01 / r } else { 0.0 };
+    w.state.set_body_velocity(&model, body, Vec3::new(0.01, 0.0, 0.0), Vec3::new(0.0, spin, 0.0));
+    w.run_for(4.0);
+    w.state.body_velocity[body as usize].length()
+}
+
+/// A 35 mm ball set moving along the ground at 1 cm/s: its speed after 4 s.
+fn ball_speed_after(spin: bool) -> f32 {
+    let r = 0.0175;
+    speed_after_rolling(ShapeDef::Sphere { radius: r }, r, Quat::IDENTITY, 0.0, spin)
 }
 
 /// Rolling without resistance keeps a ball's energy; sliding, friction brings it to rolling at
@@ -131,17 +137,8 @@ fn rocking_ellipsoid_swing(on_a_box: bool) -> (f32, f32) {
 /// after 4 s. Rolling without resistance keeps it.
 fn cylinder_speed_after_rolling() -> f32 {
     let r = 0.015;
-    let mut b = builder(false);
-    let m = material(&mut b, "m", 0.5, 0.0);
-    ground(&mut b, m);
     let lying = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
-    let cylinder = dynamic(&mut b, "cylinder", ShapeDef::Cylinder { radius: r, half_height: 0.03 }, m, Vec3::new(0.0, 0.0, r), lying);
-    let mut w = world(b);
-    let model = w.model.clone();
-    w.run_for(0.5);
-    w.state.set_body_velocity(&model, cylinder, Vec3::new(0.01, 0.0, 0.0), Vec3::new(0.0, 0.01 / r, 0.0));
-    w.run_for(4.0);
-    w.state.body_velocity[cylinder as usize].length()
+    speed_after_rolling(ShapeDef::Cylinder { radius: r, half_height: 0.03 }, r, lying, 0.5, true)
 }
 
 /// A reused manifold keeps its points fixed on both bodies; on a rolling cylinder they lag

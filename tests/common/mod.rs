@@ -74,6 +74,18 @@ pub fn add_pendulum(b: &mut ModelBuilder, len: f32, start_angle: f32) -> (u32, u
     (rod, j)
 }
 
+/// The small-swing period of `add_pendulum`'s rod of length `len` (a physical pendulum about
+/// its end): 2 pi sqrt(2 len / 3 g) [s].
+pub fn rod_pendulum_period(len: f32) -> f32 {
+    std::f32::consts::TAU * (2.0 * len / (3.0 * G)).sqrt()
+}
+
+/// The mean period between the first and the last of `crossings` (times of one direction's
+/// crossings, as `downward_crossings` returns them) [s].
+pub fn mean_period(crossings: &[f32]) -> f32 {
+    (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f32
+}
+
 /// Steps `w` for `seconds` and returns the times joint `j`'s angle crossed zero going down,
 /// interpolated inside the step; `each` sees the world after every step.
 pub fn downward_crossings(w: &mut World, j: u32, seconds: f32, mut each: impl FnMut(&World)) -> Vec<f32> {

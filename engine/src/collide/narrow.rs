@@ -2,7 +2,7 @@
 //! pairs of sleeping bodies keep their manifolds untouched and every new point inherits the
 //! impulses of the point with the same features last step.
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 
 use super::broad::{is_active, BroadPhase};
 use super::manifold::{ContactPoint, Manifold, MAX_MANIFOLD_POINTS};
@@ -70,17 +70,13 @@ impl NarrowPhase {
     }
 
     fn collide_pair(&mut self, model: &Model, state: &State, a: usize, b: usize, previous: Option<&Manifold>) {
-        let placed = |i: usize| Placed {
-            shape: &model.body_shape[i],
-            position: state.body_center[i] - state.body_rotation[i] * model.body_local_com[i],
-            rotation: state.body_rotation[i],
-        };
+        let now = |i: usize| placed(model, i, state.body_center[i], state.body_rotation[i]);
         let prediction = self.margin[a] + self.margin[b];
-        let (pa, pb) = (placed(a), placed(b));
+        let (pa, pb) = (now(a), now(b));
         let inv_rot_a = pa.rotation.inverse();
         let relative_position = inv_rot_a * (pb.position - pa.position);
         let relative_rotation = inv_rot_a * pb.rotation;
-        let rolling = curved(model.body_shape[a].kind) || curved(model.body_shape[b].kind) || rolls_on_the_ground(model, a, b);
+        let rolling = rolls(model, a, b);
         if let Some(old) = previous {
             if old.point_count > 0
                 && !rolling
@@ -91,12 +87,12 @@ impl NarrowPhase {
                 return;
             }
         }
-        // where a contact point moves over a curved surface as the bodies roll, its lever arms
-        // are taken at the middle of the step (see `MidStep`)
-        let mid = rolling.then(|| MidStep::new(model, state, a, b));
-        let (ca, cb) = match &mid {
-            Some(m) => (m.placed(model, a, 0), m.placed(model, b, 1)),
-            None => (pa, pb),
+        // a rolling pair is collided half a step ahead (`Ahead`)
+        let half = 0.5 * model.settings.dt;
+        let ahead = rolling.then(|| [Ahead::of(state, a, half), Ahead::of(state, b, half)]);
+        let (ca, cb, centre_a, centre_b) = match &ahead {
+            Some([ha, hb]) => (placed(model, a, ha.center, ha.rotation), placed(model, b, hb.center, hb.rotation), ha.center, hb.center),
+            None => (pa, pb, state.body_center[a], state.body_center[b]),
         };
         collide(ca, cb, prediction, &mut self.scratch, &mut self.raw);
         if self.raw.count == 0 {
@@ -119,15 +115,15 @@ impl NarrowPhase {
             relative_rotation,
         };
         let (inv_rot_a, inv_rot_b) = (ca.rotation.inverse(), cb.rotation.inverse());
-        let centre = |i: usize, k: usize| mid.as_ref().map_or(state.body_center[i], |m| m.center[k]);
-        let (centre_a, centre_b) = (centre(a, 0), centre(b, 1));
         for (slot, raw) in manifold.point.iter_mut().zip(chosen.iter()) {
             let p: &RawPoint = &self.raw.points[*raw];
             // solve at the midpoint so both anchors see the same lever arm
             let at = 0.5 * (p.on_a + p.on_b);
             let (anchor_a, anchor_b) = (at - centre_a, at - centre_b);
-            let separation = match &mid {
-                Some(m) => m.separation_at_start(p.separation, self.raw.normal, anchor_a, anchor_b),
+            // found half a step ahead: carried back to the step's start along the pair's normal
+            // velocity, as the solver's sub-step estimate expects
+            let separation = match &ahead {
+                Some([ha, hb]) => p.separation - half * (hb.point_velocity(anchor_b) - ha.point_velocity(anchor_a)).dot(self.raw.normal),
                 None => p.separation,
             };
             *slot = ContactPoint {
@@ -166,75 +162,68 @@ impl NarrowPhase {
     }
 }
 
-/// Whether a shape's surface is curved all over, so that the contact point moves over it as
-/// it rolls. A reused manifold keeps its points fixed on both bodies: on a rolling ball the
-/// kept point lags behind the true one, below and behind the centre, and the normal force
-/// there spins the ball up (a negative rolling resistance of up to `REUSE_DISTANCE`): a ball
-/// set rolling at 1 cm/s on the ground sped up to 4.4 cm/s in 3 s, two balls pushed apart by
-/// a 0.1 mm overlap to 4.5 cm/s, and a woken pile of 30 never fell asleep. These pairs are
-/// collided every step (`tests/round_shapes_rest.rs`), and so are cylinders and cones on the
-/// ground (`rolls_on_the_ground`).
-fn curved(kind: ShapeKind) -> bool {
-    matches!(kind, ShapeKind::Sphere | ShapeKind::Capsule | ShapeKind::Ellipsoid)
+/// Body `i`'s shape with its centre of mass at `center`, turned by `rotation`.
+fn placed(model: &Model, i: usize, center: Vec3, rotation: Quat) -> Placed<'_> {
+    Placed { shape: &model.body_shape[i], position: center - rotation * model.body_local_com[i], rotation }
 }
 
-/// Two bodies half a step ahead, moved at the velocities they start the step with: where a
-/// rolling pair is collided. The solver keeps a point's lever arms fixed for a whole step, while
-/// on a curved surface the true contact moves over the bodies as they roll: on a rocking
-/// ellipsoid it runs ahead of where it was at the step's start, so levers taken there lag, make
-/// the restoring torque too large while it swings back and too small while it swings out, and
-/// feed the rocking with energy in proportion to the step (radii 20, 15, 10 mm rocking at 3
-/// rad/s on the floor: +27 uJ in 5 s at dt = 2 ms, +4.6 at 1 ms, +1.4 at 0.5 ms). Levers taken at
-/// the middle of the step are early for half of it and late for the other half, and the gain
-/// cancels (`tests/round_shapes_rest.rs`). The separation is carried back to the step's start
-/// along the pair's normal velocity, as the solver's sub-step estimate expects.
-struct MidStep {
-    half: f32,
-    /// the two bodies' centres of mass half a step ahead
-    center: [Vec3; 2],
-    rotation: [glam::Quat; 2],
-    velocity: [Vec3; 2],
-    angular_velocity: [Vec3; 2],
-}
-
-impl MidStep {
-    fn new(model: &Model, state: &State, a: usize, b: usize) -> Self {
-        let half = 0.5 * model.settings.dt;
-        let ahead = |i: usize| {
-            let (v, w) = (state.body_velocity[i], state.body_angular_velocity[i]);
-            (state.body_center[i] + half * v, glam::Quat::from_scaled_axis(half * w) * state.body_rotation[i], v, w)
-        };
-        let ((ca, qa, va, wa), (cb, qb, vb, wb)) = (ahead(a), ahead(b));
-        MidStep { half, center: [ca, cb], rotation: [qa, qb], velocity: [va, vb], angular_velocity: [wa, wb] }
-    }
-
-    /// body `i`'s shape placed half a step ahead (`k`: 0 for a, 1 for b)
-    fn placed<'m>(&self, model: &'m Model, i: usize, k: usize) -> Placed<'m> {
-        let rotation = self.rotation[k];
-        Placed { shape: &model.body_shape[i], position: self.center[k] - rotation * model.body_local_com[i], rotation }
-    }
-
-    /// The separation at the step's start of a point found `mid` apart half a step ahead, with
-    /// lever arms `ra`, `rb` and the normal `n` from a to b [m].
-    fn separation_at_start(&self, mid: f32, n: Vec3, ra: Vec3, rb: Vec3) -> f32 {
-        let point_velocity = |k: usize, r: Vec3| self.velocity[k] + self.angular_velocity[k].cross(r);
-        mid - self.half * (point_velocity(1, rb) - point_velocity(0, ra)).dot(n)
-    }
-}
-
-/// Whether the pair is a cylinder or a cone on the ground, where it rolls: a reused manifold's
-/// points lag behind the contact line there as on a ball and push the body on, so these pairs
-/// are collided every step too. Other pairs of cylinders and cones keep the reuse: recomputed
-/// every step, parry's general manifold jittered under the SoftHand-2's grip on a cylinder (its
-/// fingers never stalled), and colliding cylinders and cones with one another every step as
-/// well made no pile sleep sooner. Woken settled piles of 30 (seeds 1 to 3, 5 s, a temporary
-/// test): cylinders 28, 10 and 14 awake after 5 s with kinetic energy 2.4-7.7e-6 J before; now
-/// two piles asleep within 1 and 3 s and 5 awake in the third at 2.5e-7 J; cones 23-26 awake
-/// at 5-12e-6 J before, 5-8 at 1.1-1.4e-8 J now.
-fn rolls_on_the_ground(model: &Model, a: usize, b: usize) -> bool {
+/// Whether the pair rolls: its contact point moves over a curved surface as the bodies roll,
+/// where a ball, capsule or ellipsoid takes part, or a cylinder or cone lies on the ground.
+/// Such pairs are collided every step, half a step ahead (`Ahead`), never reused: a reused
+/// manifold keeps its points fixed on both bodies, and on a rolling ball the kept point lags
+/// behind the true one, below and behind the centre, and the normal force there spins the
+/// ball up (a negative rolling resistance of up to `REUSE_DISTANCE`): a ball set rolling at
+/// 1 cm/s on the ground sped up to 4.4 cm/s in 3 s, two balls pushed apart by a 0.1 mm
+/// overlap to 4.5 cm/s, a lying cylinder at 1 cm/s to 3.8 cm/s in 4 s, and a woken pile of 30
+/// balls never fell asleep (`tests/round_shapes_rest.rs`).
+///
+/// Other pairs of cylinders and cones keep the reuse: recomputed every step, parry's general
+/// manifold jittered under the SoftHand-2's grip on a cylinder (its fingers never stalled),
+/// and colliding cylinders and cones with one another every step as well made no pile sleep
+/// sooner. Woken settled piles of 30 (seeds 1 to 3, 5 s, a temporary test), before and after
+/// cylinders and cones on the ground rolled here: cylinders 28, 10 and 14 awake after 5 s
+/// with kinetic energy 2.4-7.7e-6 J, then two piles asleep within 1 and 3 s and 5 awake in
+/// the third at 2.5e-7 J; cones 23-26 awake at 5-12e-6 J, then 5-8 at 1.1-1.4e-8 J.
+fn rolls(model: &Model, a: usize, b: usize) -> bool {
     let (ka, kb) = (model.body_shape[a].kind, model.body_shape[b].kind);
-    let rolls = |k: ShapeKind| matches!(k, ShapeKind::Cylinder | ShapeKind::Cone);
-    (rolls(ka) && kb == ShapeKind::HalfSpace) || (rolls(kb) && ka == ShapeKind::HalfSpace)
+    let curved = |k: ShapeKind| matches!(k, ShapeKind::Sphere | ShapeKind::Capsule | ShapeKind::Ellipsoid);
+    let round_side = |k: ShapeKind| matches!(k, ShapeKind::Cylinder | ShapeKind::Cone);
+    let on_ground = |k: ShapeKind, other: ShapeKind| round_side(k) && other == ShapeKind::HalfSpace;
+    curved(ka) || curved(kb) || on_ground(ka, kb) || on_ground(kb, ka)
+}
+
+/// A body half a step ahead, moved at the velocities it starts the step with: where a rolling
+/// pair is collided. The solver keeps a point's lever arms fixed for a whole step, while on a
+/// curved surface the true contact moves over the bodies as they roll: on a rocking ellipsoid
+/// it runs ahead of where it was at the step's start, so levers taken there lag, make the
+/// restoring torque too large while it swings back and too small while it swings out, and
+/// feed the rocking with energy in proportion to the step (radii 20, 15, 10 mm rocking at 3
+/// rad/s on the floor: +27 uJ in 5 s at dt = 2 ms, +4.6 at 1 ms, +1.4 at 0.5 ms). Levers
+/// taken at the middle of the step are early for half of it and late for the other half, and
+/// the gain cancels (`tests/round_shapes_rest.rs`).
+struct Ahead {
+    /// centre of mass [m]
+    center: Vec3,
+    rotation: Quat,
+    velocity: Vec3,
+    angular_velocity: Vec3,
+}
+
+impl Ahead {
+    fn of(state: &State, i: usize, half: f32) -> Ahead {
+        let (velocity, angular_velocity) = (state.body_velocity[i], state.body_angular_velocity[i]);
+        Ahead {
+            center: state.body_center[i] + half * velocity,
+            rotation: Quat::from_scaled_axis(half * angular_velocity) * state.body_rotation[i],
+            velocity,
+            angular_velocity,
+        }
+    }
+
+    /// velocity of the body's point at `r` from its centre [m/s]
+    fn point_velocity(&self, r: Vec3) -> Vec3 {
+        self.velocity + self.angular_velocity.cross(r)
+    }
 }
 
 /// A manifold is reused while b has moved less than this relative to a since its geometry was

@@ -207,8 +207,7 @@ fn halfspace_capsule(a: Placed, b: Placed, prediction: f32, out: &mut RawContact
 
 fn halfspace_ellipsoid(a: Placed, b: Placed, prediction: f32, out: &mut RawContact) {
     let (n, offset) = plane(&a);
-    let e = b.shape.ellipsoid.as_ref().expect("ellipsoid shape");
-    let on_b = b.position + b.rotation * e.support(b.rotation.inverse() * -n);
+    let on_b = ellipsoid_support(&b, -n);
     let separation = n.dot(on_b) - offset;
     if separation > prediction {
         return;
@@ -217,34 +216,38 @@ fn halfspace_ellipsoid(a: Placed, b: Placed, prediction: f32, out: &mut RawConta
     out.push(on_b - separation * n, on_b, separation, 0);
 }
 
+/// The point of ellipsoid `p` furthest along the world direction `d`, world [m].
+fn ellipsoid_support(p: &Placed, d: Vec3) -> Vec3 {
+    let e = p.shape.ellipsoid.as_ref().expect("ellipsoid shape");
+    p.position + p.rotation * e.support(p.rotation.inverse() * d)
+}
+
 fn ellipsoid_convex(a: Placed, b: Placed, prediction: f32, out: &mut RawContact) {
     let ea = a.shape.ellipsoid.as_ref().expect("ellipsoid shape");
     let pose_a = a.shape.parry_pose(a.position, a.rotation);
     let pose_b = b.shape.parry_pose(b.position, b.rotation);
     let pos12 = pose_a.inv_mul(&pose_b);
-    match (&b.shape.ellipsoid, &b.shape.parry) {
-        (Some(eb), _) => {
-            let Some(c) = parry3d::query::details::contact_support_map_support_map(&pos12, ea, eb, prediction) else { return };
-            if c.dist <= prediction {
-                out.normal = pose_a.rotation * c.normal1;
-                out.push(pose_a * c.point1, pose_b * c.point2, c.dist, 0);
-            }
-        }
-        (None, Some(shape)) => {
-            let Some(sb) = shape.as_support_map() else { return };
-            let Some(c) = parry3d::query::details::contact_support_map_support_map(&pos12, ea, sb, prediction) else { return };
-            // against a body with flat faces and edges, EPA's normal is refined (two smooth
-            // ellipsoids are left to EPA: refining their pairs too made ellipsoid piles 2.3
-            // times dearer)
-            let support_a = |d: Vec3| a.position + a.rotation * ea.support(a.rotation.inverse() * d);
+    let flat = b.shape.parry.as_ref().and_then(|shape| shape.as_support_map());
+    let contact = match (&b.shape.ellipsoid, flat) {
+        (Some(eb), _) => parry3d::query::details::contact_support_map_support_map(&pos12, ea, eb, prediction),
+        (None, Some(sb)) => parry3d::query::details::contact_support_map_support_map(&pos12, ea, sb, prediction),
+        (None, None) => None,
+    };
+    let Some(c) = contact else { return };
+    let n0 = pose_a.rotation * c.normal1;
+    let (normal, on_a, on_b, dist) = match (&b.shape.ellipsoid, flat) {
+        (None, Some(sb)) => {
             let support_b = |d: Vec3| pose_b * sb.local_support_point(pose_b.rotation.inverse() * d);
-            let (normal, on_a, dist) = deepest_direction(support_a, support_b, pose_a.rotation * c.normal1);
-            if dist <= prediction {
-                out.normal = normal;
-                out.push(on_a, on_a + dist * normal, dist, 0);
-            }
+            let (n, on_a, dist) = deepest_direction(|d| ellipsoid_support(&a, d), support_b, n0);
+            (n, on_a, on_a + dist * n, dist)
         }
-        (None, None) => {}
+        // two smooth ellipsoids are left to EPA: refining their pairs too made ellipsoid piles
+        // 2.3 times dearer
+        _ => (n0, pose_a * c.point1, pose_b * c.point2, c.dist),
+    };
+    if dist <= prediction {
+        out.normal = normal;
+        out.push(on_a, on_b, dist, 0);
     }
 }
 
@@ -269,14 +272,12 @@ fn deepest_direction(support_a: impl Fn(Vec3) -> Vec3, support_b: impl Fn(Vec3) 
             break;
         }
         let (t1, t2) = n.any_orthonormal_pair();
+        // the best of the four turns (the first of equals), if it gains
         let better = [t1, -t1, t2, -t2]
             .into_iter()
             .map(|t| (n + step * t).normalize())
             .map(|m| (separation(m), m))
-            .fold(None, |acc: Option<(f32, Vec3)>, x| match acc {
-                Some(a) if a.0 >= x.0 => Some(a),
-                _ => Some(x),
-            })
+            .reduce(|top, x| if x.0 > top.0 { x } else { top })
             .filter(|&(s, _)| s > best);
         match better {
             Some((s, m)) => {
