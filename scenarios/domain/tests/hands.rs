@@ -366,6 +366,38 @@ fn barrett_tripod_opening_stands_the_fingertips_equally_far_from_where_they_clos
     assert!(e.contains("fingers 1 and 2") && e.contains("0.03"), "{e}");
 }
 
+/// The planner keeps the Barrett's TCP high enough that the open fingers clear the floor by
+/// `BarrettParams::edge_below`: the built hand's distal links must hang that far below the TCP,
+/// whatever the opening (at 60 mm the old fixed allowance, 27.5 mm, kept the fingertips 6 mm
+/// higher than needed and a 20 mm lying cuboid was gripped above its middle).
+#[test]
+fn barrett_open_fingers_hang_as_far_below_the_tcp_as_the_planner_allows_for() {
+    let p = HandParams::builtin("barrett_bh8").unwrap();
+    let HandParams::BarrettBh8(bp) = &p else { unreachable!() };
+    let mut s = Scene::new(Settings { gravity: Vec3::ZERO, ..Settings::default() }, 0.5);
+    let hand = s.hand("barrett_bh8", Vec3::new(0.0, 0.0, 0.4), Quat::IDENTITY);
+    let mut sim = s.build(hand);
+    for aperture in [0.03, 0.054, 0.09, 0.13] {
+        sim.controller.open(Opening::Aperture(aperture)).unwrap();
+        sim.run(1.5);
+        assert_eq!(sim.step(), Grip::Open);
+        let tcp = sim.hand.tcp_pose(&sim.model, &sim.state).0.z;
+        let lowest = ["f1_distal", "f2_distal", "f3_distal"].map(|name| {
+            let i = sim.hand.link(name).unwrap().body as usize;
+            let (c, r, h) = (sim.state.body_position(&sim.model, i as BodyId), sim.state.body_rotation[i], sim.model.body_shape()[i].local_half_extents);
+            (0..8).map(|k| (c + r * (h * Vec3::new([-1.0, 1.0][k & 1], [-1.0, 1.0][(k >> 1) & 1], [-1.0, 1.0][k >> 2]))).z).fold(f32::INFINITY, f32::min)
+        });
+        let expected = bp.edge_below(aperture).unwrap();
+        println!("aperture {aperture}: distal links' lowest {:?} m below the TCP, expected {expected}", lowest.map(|z| tcp - z));
+        for z in lowest {
+            assert!((tcp - z - expected).abs() < 0.0005, "aperture {aperture}: a distal link {} m below the TCP, expected {expected}", tcp - z);
+        }
+    }
+    // the fingertips sink as the hand closes from wide open, then rise to the TCP
+    let (wide, mid, narrow) = (bp.edge_below(0.2).unwrap(), bp.edge_below(0.11).unwrap(), bp.edge_below(0.03).unwrap());
+    assert!(wide < mid && narrow < mid, "edge below the TCP at 200, 110, 30 mm: {wide}, {mid}, {narrow}");
+}
+
 // ----------------------------------------------------------------------------------------
 // SoftHand-2: adaptive closing
 

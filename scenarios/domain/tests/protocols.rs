@@ -130,6 +130,18 @@ fn barrett_single_object_picking_succeeds_on_a_surface() {
     assert!(default >= 35, "barrett_bh8 picked a single cube_m_s (12 on the surface) in {default} of 40 trials");
 }
 
+/// A cuboid (20 mm high) lying on the default 12-object surface: the Barrett's open fingers
+/// hang lower the wider it opens, and the planner now takes the TCP as low as the planned
+/// opening lets it (`HandEnvelope::reach_below_at`), so the pads meet the cuboid below its
+/// middle. With one allowance for every opening (the fingertips' at 60 mm) they met it above,
+/// and it picked 15 of these 40; 38 when written.
+#[test]
+fn barrett_picks_a_lying_cuboid_from_a_surface() {
+    let ctx = TrialContext::new();
+    let ok = (0..40).filter(|&t| run(&ctx, &spec("barrett_bh8", "cuboid_m_s", Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+    assert!(ok >= 34, "barrett_bh8 picked a single cuboid_m_s (12 on the surface) in {ok} of 40 trials");
+}
+
 #[test]
 fn a_parallel_gripper_holds_two_far_more_often_than_four() {
     let ctx = TrialContext::new();

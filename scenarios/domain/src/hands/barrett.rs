@@ -195,6 +195,22 @@ impl BarrettParams {
         -self.tip_at(self.meeting_angle()).z
     }
 
+    /// How far below the TCP the fingers' lowest point is at `aperture` (between the
+    /// fingertips' centre lines) [m]: the lower edge of finger 3's distal link at its tip, the
+    /// link `link_half_thickness` either side of its centre line. From the widest opening to
+    /// about 110 mm the fingertips sink as they close, then rise to the TCP: at 60 mm they hang
+    /// 15.1 mm below it and the edge 21.0 mm, at 30 mm 9.2 and 15.8 mm.
+    pub fn edge_below(&self, aperture: f32) -> Result<f32, String> {
+        let q = self.angle_for_aperture(aperture)?;
+        let (chain, _) = self.finger3();
+        let elbow = forward(&chain[..1], &[q], chain[1].point);
+        let tip = self.tip_at(q);
+        let along = (tip - elbow).normalize();
+        let across = chain[0].axis.cross(along) * self.geometry.link_half_thickness;
+        let lowest = (tip + across).z.min((tip - across).z);
+        Ok(-lowest - self.tcp_depth())
+    }
+
     /// The proximal angle that opens the hand to `aperture` [m], or why it cannot.
     pub fn angle_for_aperture(&self, aperture: f32) -> Result<f32, String> {
         let widest = self.aperture(0.0);

@@ -146,10 +146,10 @@ fn tripod_grasp(
 ) -> Candidate {
     let opening = needed.clamp(tripod.narrowest, tripod.widest);
     let tcp = centre - turned(tripod.meeting, tcp_yaw);
-    let z = grasp_height(set, hand);
+    let z = grasp_height(set, hand, hand.reach_below);
     let fingers = tripod.outward.map(|u| turned(u, tcp_yaw));
     let faces = fingers.map(|u| centre + u * 0.5 * opening);
-    let predicted = obs.objects.iter().filter(|o| inside(o.position.truncate(), &faces) && in_reach_below(o, hand, z)).count() as u32;
+    let predicted = obs.objects.iter().filter(|o| inside(o.position.truncate(), &faces) && in_reach_below(o, hand.reach_below, z)).count() as u32;
     let walls_ok = fingers
         .iter()
         .zip(&faces)

@@ -101,8 +101,11 @@ pub struct HandEnvelope {
     pub max_opening: f32,
     /// half the width of the swept volume across the closing axis [m]
     pub half_width: f32,
-    /// how far below the TCP the open fingers reach (their lowest point) [m]
+    /// how far below the TCP the open fingers reach (their lowest point) at the widest opening
+    /// a planned grasp takes (Barrett: 60 mm between the pads) [m]
     pub reach_below: f32,
+    /// the same by opening: the Barrett's fingertips hang lower the wider it opens
+    pub reach_by_opening: ReachCurve,
     /// how far below the TCP the fingers first touch an object they close on [m]
     pub contact_below: f32,
     /// how far the open hand reaches along the closing axis past half the opening, each side
@@ -141,9 +144,63 @@ pub struct HandEnvelope {
 }
 
 impl HandEnvelope {
+    /// How far below the TCP the fingers reach (their lowest point) when open to `opening`
+    /// between the pads [m].
+    pub fn reach_below_at(&self, opening: f32) -> f32 {
+        self.reach_by_opening.at(opening)
+    }
+
+    /// How far below the TCP the pads' lower edges are when they close to `width` between
+    /// them, on an object that wide [m].
+    pub fn edge_below_at(&self, width: f32) -> f32 {
+        self.reach_by_opening.edge_at(width)
+    }
+
     /// whether the hand's baseline is for `scenario`
     pub fn baseline_supports(&self, scenario: Scenario) -> bool {
         self.baseline_scenarios[scenario as usize]
+    }
+}
+
+/// what the Barrett's reach by opening allows beyond its links' edges: the links' ends are
+/// boxes where the real fingertips are rounded, and the arm's path error [m]
+const BARRETT_REACH_MARGIN: f32 = 0.002;
+
+/// How far below the TCP a hand's fingers reach, by the opening between its pads: the pads'
+/// lower edges, sampled at `REACH_SAMPLES` equal steps from closed to `widest`, linear
+/// between, and the margin a descent keeps beyond them [m].
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ReachCurve {
+    widest: f32,
+    edge: [f32; REACH_SAMPLES],
+    margin: f32,
+}
+
+const REACH_SAMPLES: usize = 17;
+
+impl ReachCurve {
+    /// the same reach at every opening, no margin
+    pub fn constant(below: f32) -> Self {
+        ReachCurve { widest: 1.0, edge: [below; REACH_SAMPLES], margin: 0.0 }
+    }
+
+    /// `edge(opening)` sampled over 0..=widest, and `margin`
+    pub fn sampled(widest: f32, margin: f32, edge: impl Fn(f32) -> f32) -> Self {
+        let step = widest / (REACH_SAMPLES - 1) as f32;
+        ReachCurve { widest, edge: std::array::from_fn(|i| edge(i as f32 * step)), margin }
+    }
+
+    /// how far below the TCP the pads' lower edges hang at `opening` [m]
+    pub fn edge_at(&self, opening: f32) -> f32 {
+        let x = (opening / self.widest).clamp(0.0, 1.0) * (REACH_SAMPLES - 1) as f32;
+        let i = (x.floor() as usize).min(REACH_SAMPLES - 2);
+        let t = x - i as f32;
+        self.edge[i] + t * (self.edge[i + 1] - self.edge[i])
+    }
+
+    /// how far below the TCP a descent must allow for at `opening` [m]
+    pub fn at(&self, opening: f32) -> f32 {
+        self.edge_at(opening) + self.margin
     }
 }
 
@@ -169,6 +226,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             max_opening: p.geometry.stroke,
             half_width: p.geometry.pad_half_width,
             reach_below: p.geometry.pad_half_length,
+            reach_by_opening: ReachCurve::constant(p.geometry.pad_half_length),
             contact_below: 0.0,
             outer_reach: 2.0 * p.geometry.pad_half_thickness,
             outer_rise: 0.0,
@@ -191,17 +249,22 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
         // below the TCP.
         HandParams::BarrettBh8(p) => {
             let g = &p.geometry;
+            let aperture_offset = 2.0 * g.link_half_thickness;
+            let max_opening = p.aperture(0.0).min(0.16) - aperture_offset;
             HandEnvelope {
                 name,
-                max_opening: p.aperture(0.0).min(0.16) - 2.0 * g.link_half_thickness,
+                max_opening,
                 half_width: g.knuckle_offset,
                 reach_below: 0.016 + g.link_half_thickness + 0.004,
+                reach_by_opening: ReachCurve::sampled(max_opening, BARRETT_REACH_MARGIN, |opening| {
+                    p.edge_below(opening + aperture_offset).unwrap_or(0.0)
+                }),
                 contact_below: 0.011,
                 outer_reach: 0.045 + g.link_half_thickness,
                 outer_rise: 0.033,
                 outer_half_width: g.knuckle_offset + g.link_half_width,
                 far_half_width: g.link_half_width,
-                aperture_offset: 2.0 * g.link_half_thickness,
+                aperture_offset,
                 closing_yaw: FRAC_PI_2,
                 grip_force: p.drive.fingertip_force,
                 can_regrasp: true,
@@ -219,6 +282,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             max_opening: 0.12,
             half_width: p.palm.half_extents[0],
             reach_below: 0.03,
+            reach_by_opening: ReachCurve::constant(0.03),
             contact_below: 0.0,
             outer_reach: 0.03,
             outer_rise: 0.0,

@@ -1,8 +1,9 @@
 //! The planned top-down grasp (Robotiq 2F-85 and Barrett BH8) and single-object picking.
 //!
 //! The model a user can replace: the fingers sweep a box below the TCP, `opening` long along
-//! the closing axis (TCP x), `2 half_width` across it, from the TCP down to `reach_below`
-//! under it. An object is swept in when its centre lies inside that box grown by its own
+//! the closing axis (TCP x), `2 half_width` across it, from the TCP down to
+//! `reach_below_at(opening)` under it (the Barrett's open fingertips hang lower the wider it
+//! opens). An object is swept in when its centre lies inside that box grown by its own
 //! half extents across and along; a plan predicts `p` when exactly `p` objects are in it.
 //!
 //! To pick p objects the planner takes every object as a seed (the highest first) with its
@@ -12,7 +13,8 @@
 //! direction, and keeps the candidate whose set spans the least, fits the opening and sweeps
 //! in exactly p. The TCP goes to the set's centre in the plane, 0.3 half-heights above the
 //! set's mean centre (the fingertips then stop short of the layer below), never lower than
-//! the fingertips allow above the floor.
+//! the fingertips allow above the floor; a plan whose pads, at that height, would meet the set
+//! above its lowest centre is infeasible.
 //!
 //! A single pick also turns the closing axis up to 15 degrees off the object's faces, shifts
 //! the grasp centre along and across it (across by at most half the object's half width)
@@ -79,10 +81,11 @@ fn cover_distance(obs: &Observation, members: &[usize], set: &[&ObservedObject])
 /// estimate's noise twice over
 const COVER_MARGIN: f32 = 0.004;
 
-/// Whether the fingers of a TCP at height `z` reach `o` while closing: its centre no higher
-/// than its own half height over the TCP, its bottom above the fingertips' lowest point.
-pub(super) fn in_reach_below(o: &ObservedObject, hand: &HandEnvelope, z: f32) -> bool {
-    o.position.z <= z + o.half_extents.z && o.position.z + o.half_extents.z >= z - hand.reach_below
+/// Whether the fingers of a TCP at height `z`, reaching `reach` below it, reach `o` while
+/// closing: its centre no higher than its own half height over the TCP, its bottom above the
+/// fingertips' lowest point.
+pub(super) fn in_reach_below(o: &ObservedObject, reach: f32, z: f32) -> bool {
+    o.position.z <= z + o.half_extents.z && o.position.z + o.half_extents.z >= z - reach
 }
 
 /// The set's centre in the plane [m].
@@ -101,11 +104,11 @@ pub(super) fn centroid(set: &[&ObservedObject]) -> Vec2 {
 const FLOOR_GAP: f32 = 0.001;
 
 /// The TCP's height for grasping `set`: a little above the mean centre height, so the
-/// fingertips stop short of the layer below, and never lower than the fingertips allow,
-/// `FLOOR_GAP` above the floor [m].
-pub(super) fn grasp_height(set: &[&ObservedObject], hand: &HandEnvelope) -> f32 {
+/// fingertips stop short of the layer below, and never lower than the open fingers, reaching
+/// `reach` below the TCP, allow: `FLOOR_GAP` above the floor [m].
+pub(super) fn grasp_height(set: &[&ObservedObject], hand: &HandEnvelope, reach: f32) -> f32 {
     let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / set.len() as f32 + hand.contact_below;
-    z.max(hand.reach_below + FLOOR_GAP)
+    z.max(reach + FLOOR_GAP)
 }
 
 /// Objects inside the swept box of a grasp at (centre, yaw, opening).
@@ -119,7 +122,7 @@ fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening
             let r = o.half_extents.truncate().length() * 0.5 + 0.5 * o.half_extents.x.min(o.half_extents.y);
             let along = d.dot(axis).abs() <= 0.5 * opening - 0.3 * r;
             let side = d.dot(across).abs() <= hand.half_width + r;
-            along && side && in_reach_below(o, hand, centre.z)
+            along && side && in_reach_below(o, hand.reach_below_at(opening), centre.z)
         })
         .count() as u32
 }
@@ -153,7 +156,7 @@ fn clear_of_walls(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32
 fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> f32 {
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let across = Vec2::new(-axis.y, axis.x);
-    let lowest = centre.z - hand.reach_below;
+    let lowest = centre.z - hand.reach_below_at(opening);
     let inner = 0.5 * opening;
     obs.objects
         .iter()
@@ -228,12 +231,17 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     centre2 -= axis * (off_axis - off_axis.clamp(-slack, slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
-    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand));
+    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand, hand.reach_below_at(opening)));
     let predicted = swept(obs, hand, position, yaw, opening);
     let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
     let landing = landing_depth(obs, hand, position, yaw, opening);
+    // the pads must meet the set no higher than its centres: over its widest section they
+    // press it down and out (the Barrett, whose fingertips rise as they close, held up by its
+    // open fingers over a cone lying on a surface)
+    let lowest_centre = set.iter().map(|o| o.position.z).fold(f32::INFINITY, f32::min);
+    let low_enough = position.z - hand.edge_below_at(span.min(opening)) <= lowest_centre;
     let plan = GraspPlan {
-        feasible: predicted == p && !too_wide && walls_ok && landing == 0.0,
+        feasible: predicted == p && !too_wide && walls_ok && landing == 0.0 && low_enough,
         predicted,
         position,
         yaw,
@@ -526,6 +534,24 @@ mod tests {
         assert!(off < 1e-4 || off > std::f32::consts::FRAC_PI_2 - 1e-4, "closing axis {:.3} rad off the faces", off);
         // the opening is the cube's width plus the clearance, not its diagonal
         assert!((plan.opening - (0.035 + 2.0 * CLEARANCE)).abs() < 1e-4, "{}", plan.opening);
+    }
+
+    /// A low object lying alone (20 x 35 mm footprint, 20 mm high, like a lying cuboid):
+    /// the Barrett's TCP goes as low as its planned opening lets the open fingers clear the
+    /// floor, so the pads meet it below its middle; a 6 mm one is out of its reach.
+    #[test]
+    fn the_barrett_takes_a_low_object_as_low_as_its_opening_allows() {
+        let hand = barrett();
+        let low = |h: f32| ObservedObject { position: Vec3::new(0.0, 0.0, h), half_extents: Vec3::new(0.0175, 0.01, h), footprint: Vec2::new(0.0175, 0.01), ..cube_at(0.0, 0.0, 0.0) };
+        let plan = SinglePick.plan(&observation(vec![low(0.01)]), &hand, 1).unwrap();
+        assert!(plan.feasible, "{plan:?}");
+        let floor_limit = hand.reach_below_at(plan.opening) + FLOOR_GAP;
+        assert!((plan.position.z - floor_limit.max(0.01 + 0.3 * 0.01 + hand.contact_below)).abs() < 1e-6, "{plan:?}");
+        // below the one allowance for every opening (the fingers at 60 mm)
+        assert!(plan.position.z < hand.reach_below + FLOOR_GAP - 0.003, "{plan:?}");
+        assert!(plan.position.z - hand.edge_below_at(0.02) <= 0.01, "pads meet it above its middle: {plan:?}");
+        let flat = SinglePick.plan(&observation(vec![low(0.003)]), &hand, 1).unwrap();
+        assert!(!flat.feasible, "{flat:?}");
     }
 
     #[test]
