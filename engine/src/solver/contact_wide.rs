@@ -122,8 +122,6 @@ pub fn prepare(
                 relative_velocity: dv.dot(n),
             }
         };
-        // slots past the lanes' points are never read
-        let points: [WidePoint; MAX_MANIFOLD_POINTS] = std::array::from_fn(|p| if p < point_count { make_point(p) } else { WidePoint::default() });
         out.push(WideContact {
             a,
             b,
@@ -138,8 +136,15 @@ pub fn prepare(
             mass_scale: F4::from_array(soft.map(|s| s.mass_scale)),
             impulse_scale: F4::from_array(soft.map(|s| s.impulse_scale)),
             restitution: F4::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.restitution))),
-            points,
+            // slots past the lanes' points are never read
+            points: [WidePoint::default(); MAX_MANIFOLD_POINTS],
         });
+        // built in place: a constraint is 3 kB, and assembling its points as an array to move
+        // in took a twentieth of a pile trial in copies
+        let built = out.last_mut().expect("just pushed");
+        for (p, slot) in built.points.iter_mut().enumerate().take(point_count) {
+            *slot = make_point(p);
+        }
     }
 }
 
