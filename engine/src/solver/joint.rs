@@ -130,9 +130,11 @@ impl Row {
             0.0
         }
     }
+    #[inline(always)]
     fn rate(&self, ba: &BodyState, bb: &BodyState) -> f32 {
         self.u.dot(bb.v - ba.v) + self.ang_b.dot(bb.w) - self.ang_a.dot(ba.w)
     }
+    #[inline(always)]
     fn apply(&self, j: &JointConstraint, ba: &mut BodyState, bb: &mut BodyState, impulse: f32) {
         ba.v -= j.ma * impulse * self.u;
         ba.w -= j.ia * (impulse * self.ang_a);
