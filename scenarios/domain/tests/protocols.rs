@@ -142,6 +142,21 @@ fn barrett_picks_a_lying_cuboid_from_a_surface() {
     assert!(ok >= 34, "barrett_bh8 picked a single cuboid_m_s (12 on the surface) in {ok} of 40 trials");
 }
 
+/// Round objects alone on the default 12-object surface: the Barrett's fingers 1 and 2 stand
+/// side by side with their centre lines 50 mm apart, so a 35 mm ball or a lying cylinder
+/// centred between them meets only their inner edges; the planner shifts it across the closing
+/// axis to be pinched face to face between finger 3 and one of them
+/// (`HandEnvelope::pinch_offset`). Centred, cylinders were picked in 23 of these 40 and
+/// ellipsoids in 9; 34 and 18 when written.
+#[test]
+fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
+    let ctx = TrialContext::new();
+    for (object, least) in [("cylin_m_s", 30), ("ellip_m_s", 15)] {
+        let ok = (0..40).filter(|&t| run(&ctx, &spec("barrett_bh8", object, Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+        assert!(ok >= least, "barrett_bh8 picked a single {object} (12 on the surface) in {ok} of 40 trials");
+    }
+}
+
 #[test]
 fn a_parallel_gripper_holds_two_far_more_often_than_four() {
     let ctx = TrialContext::new();

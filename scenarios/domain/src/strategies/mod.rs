@@ -43,6 +43,16 @@ pub struct ObservedObject {
     pub yaw: f32,
     /// half the length and width of its footprint in that frame [m]
     pub footprint: glam::Vec2,
+    /// whether its sides are curved (a sphere, capsule, cylinder, cone or ellipsoid) rather
+    /// than flat faces: the robot knows which object type it picks, as a model-based pose
+    /// estimate and the depth perception's `ObjectHint` do
+    pub rounded: bool,
+}
+
+/// Whether a shape's sides are curved rather than flat faces (`ObservedObject::rounded`).
+pub fn curved_sides(shape: &engine::ShapeDef) -> bool {
+    use engine::ShapeDef;
+    matches!(shape, ShapeDef::Sphere { .. } | ShapeDef::Capsule { .. } | ShapeDef::Cylinder { .. } | ShapeDef::Cone { .. } | ShapeDef::Ellipsoid { .. })
 }
 
 impl ObservedObject {
@@ -123,6 +133,11 @@ pub struct HandEnvelope {
     /// added to a plan's opening (between the fingers' inner faces) to get the opening the
     /// hand is commanded to (Barrett: between the fingertips' centre lines) [m]
     pub aperture_offset: f32,
+    /// how far across the closing axis from the palm axis a hand with two fingers side by side
+    /// against one (the Barrett: fingers 1 and 2 against finger 3) pinches a round object face
+    /// to face between the lone finger and one of the pair: midway between their centre lines
+    /// (zero for the others) [m]
+    pub pinch_offset: f32,
     /// the yaw of the closing axis in the TCP frame [rad] (Robotiq: the TCP's x; Barrett and
     /// SoftHand-2: its y; the Barrett's finger 3 stands at +y, across from fingers 1 and 2)
     pub closing_yaw: f32,
@@ -233,6 +248,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             outer_half_width: p.geometry.pad_half_width,
             far_half_width: p.geometry.pad_half_width,
             aperture_offset: 0.0,
+            pinch_offset: 0.0,
             closing_yaw: 0.0,
             grip_force: p.drive.grip_force,
             can_regrasp: false,
@@ -265,6 +281,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 outer_half_width: g.knuckle_offset + g.link_half_width,
                 far_half_width: g.link_half_width,
                 aperture_offset,
+                pinch_offset: 0.5 * g.knuckle_offset,
                 closing_yaw: FRAC_PI_2,
                 grip_force: p.drive.fingertip_force,
                 can_regrasp: true,
@@ -289,6 +306,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             outer_half_width: p.palm.half_extents[0] + 0.01,
             far_half_width: p.palm.half_extents[0] + 0.01,
             aperture_offset: 0.0,
+            pinch_offset: 0.0,
             closing_yaw: FRAC_PI_2,
             grip_force: p.drive.grasp_force,
             can_regrasp: false,

@@ -48,6 +48,7 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
             half_extents: half,
             yaw,
             footprint,
+            rounded: super::curved_sides(&model.body_shape()[i].def),
         });
     }
     Observation {

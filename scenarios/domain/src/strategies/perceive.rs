@@ -106,6 +106,8 @@ impl Word for ObservationKind {
 /// silhouette and height change when it lies tilted (in a pile).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct ObjectHint {
+    /// whether its sides are curved (`super::curved_sides`)
+    pub rounded: bool,
     /// half extents of the object at its natural rest, turned so x is the longer side in the
     /// plane [m]
     pub half_extents: Vec3,
@@ -228,6 +230,7 @@ impl ObjectHint {
         }
         let tilt_slope = if sxx > 0.0 { (sxy / sxx).max(0.0) } else { 0.0 };
         ObjectHint {
+            rounded: super::curved_sides(shape),
             steepest: steepest_top(shape, rotation),
             half_extents: half,
             rest: rotation,
@@ -600,7 +603,7 @@ pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Ob
             let (c, sn) = (s.yaw.cos().abs(), s.yaw.sin().abs());
             let h = hint.half_extents;
             let half_extents = Vec3::new(c * h.x + sn * h.y, sn * h.x + c * h.y, h.z);
-            ObservedObject { id: id as u32, position: s.centre, rotation: turn * hint.rest, half_extents, yaw: s.yaw, footprint: h.truncate() }
+            ObservedObject { id: id as u32, position: s.centre, rotation: turn * hint.rest, half_extents, yaw: s.yaw, footprint: h.truncate(), rounded: hint.rounded }
         })
         .collect();
     Observation { objects, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: ObservationKind::Depth, missed: Vec::new() }

@@ -17,6 +17,7 @@ pub fn cube_at(x: f32, y: f32, yaw: f32) -> ObservedObject {
         half_extents: Vec3::new(h * (c + s), h * (c + s), h),
         yaw,
         footprint: Vec2::splat(h),
+        rounded: false,
     }
 }
 

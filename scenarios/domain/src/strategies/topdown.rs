@@ -333,13 +333,22 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
             let half_across = one.reach_along(Vec2::new(-yaw.sin(), yaw.cos()));
+            // a round object between fingers 1 and 2 side by side meets their inner edges, and
+            // only a pinch between finger 3 and one of them holds it (`HandEnvelope::pinch_offset`)
+            let pinch = if one.rounded { hand.pinch_offset } else { 0.0 };
+            let acrosses: Vec<f32> = SINGLE_SHIFTS_ACROSS
+                .into_iter()
+                .filter(|a| a.abs() <= ACROSS_SHARE * half_across + 1e-6)
+                .chain((pinch > 0.0).then_some([pinch, -pinch]).into_iter().flatten())
+                .collect();
             for clearance in SINGLE_CLEARANCES {
                 let slack = clearance.min(0.5 * (hand.max_opening - (hi - lo))).max(0.0);
                 for along in SINGLE_SHIFTS_ALONG {
-                    for across in SINGLE_SHIFTS_ACROSS.into_iter().filter(|a| a.abs() <= ACROSS_SHARE * half_across + 1e-6) {
+                    for &across in &acrosses {
                         let shift = Vec2::new(along * slack, across);
                         let (c, span) = grasp_of(obs, hand, set, p, yaw, shift, clearance);
-                        out.push((c, span + shift.length() + (CLEARANCE - clearance)));
+                        let off_pinch = Vec2::new(shift.x, (across.abs() - pinch).abs());
+                        out.push((c, span + off_pinch.length() + (CLEARANCE - clearance)));
                     }
                 }
             }
@@ -552,6 +561,21 @@ mod tests {
         assert!(plan.position.z - hand.edge_below_at(0.02) <= 0.01, "pads meet it above its middle: {plan:?}");
         let flat = SinglePick.plan(&observation(vec![low(0.003)]), &hand, 1).unwrap();
         assert!(!flat.feasible, "{flat:?}");
+    }
+
+    /// Alone on the floor, a ball is grasped off the palm axis, midway between finger 3's
+    /// centre line and finger 1's (or 2's), and a cube of the same size on it.
+    #[test]
+    fn the_barrett_pinches_a_ball_off_its_palm_axis_and_grips_a_cube_on_it() {
+        let hand = barrett();
+        let ball = ObservedObject { rounded: true, ..cube_at(0.0, 0.0, 0.0) };
+        for (object, off) in [(ball, hand.pinch_offset), (cube_at(0.0, 0.0, 0.0), 0.0)] {
+            let plan = SinglePick.plan(&observation(vec![object]), &hand, 1).unwrap();
+            let across = Vec2::new(-plan.yaw.sin(), plan.yaw.cos());
+            let shift = plan.position.truncate().dot(across).abs();
+            assert!((shift - off).abs() < 1e-5, "rounded {}: centre {shift} m off the object across the closing axis: {plan:?}", object.rounded);
+        }
+        assert!((hand.pinch_offset - 0.0125).abs() < 1e-6);
     }
 
     #[test]
