@@ -177,8 +177,9 @@ impl HandEnvelope {
     }
 }
 
-/// what the Barrett's reach by opening allows beyond its links' edges: the links' ends are
-/// boxes where the real fingertips are rounded, and the arm's path error [m]
+/// what a descent keeps beyond the Barrett's links' lower edges, for the arm's path error
+/// (the floor's own gap is the planner's) [m] [assumption]: Barrett single picks over
+/// `data/sweeps/medium_opo.toml` held 109, 114 and 110 of 240 rounds with 0, 2 and 4 mm
 const BARRETT_REACH_MARGIN: f32 = 0.002;
 
 /// How far below the TCP a hand's fingers reach, by the opening between its pads: the pads'
@@ -272,9 +273,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 max_opening,
                 half_width: g.knuckle_offset,
                 reach_below: 0.016 + g.link_half_thickness + 0.004,
-                reach_by_opening: ReachCurve::sampled(max_opening, BARRETT_REACH_MARGIN, |opening| {
-                    p.edge_below(opening + aperture_offset).unwrap_or(0.0)
-                }),
+                reach_by_opening: ReachCurve::sampled(max_opening, BARRETT_REACH_MARGIN, |opening| p.edge_below(opening + aperture_offset).unwrap_or(0.0)),
                 contact_below: 0.011,
                 outer_reach: 0.045 + g.link_half_thickness,
                 outer_rise: 0.033,

@@ -603,7 +603,15 @@ pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Ob
             let (c, sn) = (s.yaw.cos().abs(), s.yaw.sin().abs());
             let h = hint.half_extents;
             let half_extents = Vec3::new(c * h.x + sn * h.y, sn * h.x + c * h.y, h.z);
-            ObservedObject { id: id as u32, position: s.centre, rotation: turn * hint.rest, half_extents, yaw: s.yaw, footprint: h.truncate(), rounded: hint.rounded }
+            ObservedObject {
+                id: id as u32,
+                position: s.centre,
+                rotation: turn * hint.rest,
+                half_extents,
+                yaw: s.yaw,
+                footprint: h.truncate(),
+                rounded: hint.rounded,
+            }
         })
         .collect();
     Observation { objects, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: ObservationKind::Depth, missed: Vec::new() }

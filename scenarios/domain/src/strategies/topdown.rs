@@ -17,7 +17,9 @@
 //! above its lowest centre is infeasible.
 //!
 //! A single pick also turns the closing axis up to 15 degrees off the object's faces, shifts
-//! the grasp centre along and across it (across by at most half the object's half width)
+//! the grasp centre along and across it (across by at most half the object's half width; a
+//! rounded object also by `pinch_offset`, which the Barrett prefers: it pinches it between
+//! finger 3 and one of fingers 1 and 2)
 //! and opens with 12, 7 or 4 mm to spare each side, and
 //! keeps the candidate whose open fingers stay clear of the walls and land on no other object
 //! (else the one landing least deep on one), then the tightest span: one object leaves room
@@ -551,7 +553,12 @@ mod tests {
     #[test]
     fn the_barrett_takes_a_low_object_as_low_as_its_opening_allows() {
         let hand = barrett();
-        let low = |h: f32| ObservedObject { position: Vec3::new(0.0, 0.0, h), half_extents: Vec3::new(0.0175, 0.01, h), footprint: Vec2::new(0.0175, 0.01), ..cube_at(0.0, 0.0, 0.0) };
+        let low = |h: f32| ObservedObject {
+            position: Vec3::new(0.0, 0.0, h),
+            half_extents: Vec3::new(0.0175, 0.01, h),
+            footprint: Vec2::new(0.0175, 0.01),
+            ..cube_at(0.0, 0.0, 0.0)
+        };
         let plan = SinglePick.plan(&observation(vec![low(0.01)]), &hand, 1).unwrap();
         assert!(plan.feasible, "{plan:?}");
         let floor_limit = hand.reach_below_at(plan.opening) + FLOOR_GAP;
