@@ -133,20 +133,14 @@ fn rocking_ellipsoid_swing(on_a_box: bool) -> (f32, f32) {
     (early, late)
 }
 
-/// A cylinder (r 15 mm, 60 mm long) lying on the ground, set rolling at 1 cm/s: its speed
-/// after 4 s. Rolling without resistance keeps it.
-fn cylinder_speed_after_rolling() -> f32 {
-    let r = 0.015;
-    let lying = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
-    speed_after_rolling(ShapeDef::Cylinder { radius: r, half_height: 0.03 }, r, lying, 0.5, true)
-}
-
-/// A reused manifold keeps its points fixed on both bodies; on a rolling cylinder they lag
-/// behind the contact line and push it on, as on a ball: 1 cm/s became 3.8 cm/s in 4 s with
-/// the full reuse distance.
+/// A cylinder (r 15 mm, 60 mm long) lying on the ground, set rolling at 1 cm/s, keeps its
+/// speed: rolling has no resistance. A reused manifold keeps its points fixed on both bodies;
+/// on a rolling cylinder they lag behind the contact line and push it on, as on a ball: 1 cm/s
+/// became 3.8 cm/s in 4 s with the full reuse distance.
 #[test]
 fn a_rolling_cylinder_keeps_its_speed() {
-    let v = cylinder_speed_after_rolling();
+    let (r, lying) = (0.015, Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
+    let v = speed_after_rolling(ShapeDef::Cylinder { radius: r, half_height: 0.03 }, r, lying, 0.5, true);
     println!("rolling cylinder: {v} m/s after 4 s");
     assert!((v - 0.01).abs() < 1e-4, "rolling at 1 cm/s, after 4 s: {v} m/s");
 }

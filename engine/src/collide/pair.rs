@@ -223,27 +223,26 @@ fn ellipsoid_support(p: &Placed, d: Vec3) -> Vec3 {
 }
 
 fn ellipsoid_convex(a: Placed, b: Placed, prediction: f32, out: &mut RawContact) {
+    use parry3d::query::details::contact_support_map_support_map as epa;
     let ea = a.shape.ellipsoid.as_ref().expect("ellipsoid shape");
     let pose_a = a.shape.parry_pose(a.position, a.rotation);
     let pose_b = b.shape.parry_pose(b.position, b.rotation);
     let pos12 = pose_a.inv_mul(&pose_b);
-    let flat = b.shape.parry.as_ref().and_then(|shape| shape.as_support_map());
-    let contact = match (&b.shape.ellipsoid, flat) {
-        (Some(eb), _) => parry3d::query::details::contact_support_map_support_map(&pos12, ea, eb, prediction),
-        (None, Some(sb)) => parry3d::query::details::contact_support_map_support_map(&pos12, ea, sb, prediction),
-        (None, None) => None,
-    };
-    let Some(c) = contact else { return };
-    let n0 = pose_a.rotation * c.normal1;
-    let (normal, on_a, on_b, dist) = match (&b.shape.ellipsoid, flat) {
-        (None, Some(sb)) => {
-            let support_b = |d: Vec3| pose_b * sb.local_support_point(pose_b.rotation.inverse() * d);
-            let (n, on_a, dist) = deepest_direction(|d| ellipsoid_support(&a, d), support_b, n0);
-            (n, on_a, on_a + dist * n, dist)
-        }
+    let support_map = b.shape.parry.as_ref().and_then(|shape| shape.as_support_map());
+    let (normal, on_a, on_b, dist) = match (&b.shape.ellipsoid, support_map) {
         // two smooth ellipsoids are left to EPA: refining their pairs too made ellipsoid piles
         // 2.3 times dearer
-        _ => (n0, pose_a * c.point1, pose_b * c.point2, c.dist),
+        (Some(eb), _) => {
+            let Some(c) = epa(&pos12, ea, eb, prediction) else { return };
+            (pose_a.rotation * c.normal1, pose_a * c.point1, pose_b * c.point2, c.dist)
+        }
+        (None, Some(sb)) => {
+            let Some(c) = epa(&pos12, ea, sb, prediction) else { return };
+            let support_b = |d: Vec3| pose_b * sb.local_support_point(pose_b.rotation.inverse() * d);
+            let (n, on_a, dist) = deepest_direction(|d| ellipsoid_support(&a, d), support_b, pose_a.rotation * c.normal1);
+            (n, on_a, on_a + dist * n, dist)
+        }
+        (None, None) => return,
     };
     if dist <= prediction {
         out.normal = normal;

@@ -94,6 +94,13 @@ impl Sim {
         }
     }
 
+    /// The eight corners of link `name`'s box, world [m].
+    fn link_corners(&self, name: &str) -> [Vec3; 8] {
+        let i = self.hand.link(name).unwrap_or_else(|| panic!("no link {name}")).body as usize;
+        let (c, r, h) = (self.state.body_position(&self.model, i as BodyId), self.state.body_rotation[i], self.model.body_shape()[i].local_half_extents);
+        std::array::from_fn(|k| c + r * (h * Vec3::new([-1.0, 1.0][k & 1], [-1.0, 1.0][(k >> 1) & 1], [-1.0, 1.0][k >> 2])))
+    }
+
     fn z(&self, body: BodyId) -> f32 {
         self.state.body_position(&self.model, body).z
     }
@@ -343,12 +350,7 @@ fn barrett_tripod_opening_stands_the_fingertips_equally_far_from_where_they_clos
         assert_eq!(sim.step(), Grip::Open);
         ["f1_distal", "f2_distal", "f3_distal"]
             .iter()
-            .map(|name| {
-                let i = sim.hand.link(name).unwrap().body as usize;
-                let (c, r, h) = (sim.state.body_position(&sim.model, i as BodyId), sim.state.body_rotation[i], sim.model.body_shape()[i].local_half_extents);
-                let corners = (0..8).map(|k| c + r * (h * Vec3::new([-1.0, 1.0][k & 1], [-1.0, 1.0][(k >> 1) & 1], [-1.0, 1.0][k >> 2])));
-                corners.map(|q| q.truncate().distance(meeting)).fold(f32::INFINITY, f32::min)
-            })
+            .map(|name| sim.link_corners(name).map(|q| q.truncate().distance(meeting)).into_iter().fold(f32::INFINITY, f32::min))
             .collect()
     };
     let tripod = reach(Opening::Tripod(0.09));
@@ -382,11 +384,7 @@ fn barrett_open_fingers_hang_as_far_below_the_tcp_as_the_planner_allows_for() {
         sim.run(1.5);
         assert_eq!(sim.step(), Grip::Open);
         let tcp = sim.hand.tcp_pose(&sim.model, &sim.state).0.z;
-        let lowest = ["f1_distal", "f2_distal", "f3_distal"].map(|name| {
-            let i = sim.hand.link(name).unwrap().body as usize;
-            let (c, r, h) = (sim.state.body_position(&sim.model, i as BodyId), sim.state.body_rotation[i], sim.model.body_shape()[i].local_half_extents);
-            (0..8).map(|k| (c + r * (h * Vec3::new([-1.0, 1.0][k & 1], [-1.0, 1.0][(k >> 1) & 1], [-1.0, 1.0][k >> 2]))).z).fold(f32::INFINITY, f32::min)
-        });
+        let lowest = ["f1_distal", "f2_distal", "f3_distal"].map(|name| sim.link_corners(name).map(|q| q.z).into_iter().fold(f32::INFINITY, f32::min));
         let expected = bp.edge_below(aperture).unwrap();
         println!("aperture {aperture}: distal links' lowest {:?} m below the TCP, expected {expected}", lowest.map(|z| tcp - z));
         for z in lowest {

@@ -31,6 +31,11 @@ fn run(ctx: &TrialContext, s: &TrialSpec) -> TrialRecord {
     ctx.run(s, &mut Workspace::new())
 }
 
+/// Of 40 OPO trials of `hand` on `object` at target `p`, how many held exactly p.
+fn opo_successes(ctx: &TrialContext, hand: &str, object: &str, scenario: Scenario, p: u32) -> usize {
+    (0..40).filter(|&t| run(ctx, &spec(hand, object, scenario, Protocol::Opo, p, t)).success).count()
+}
+
 #[test]
 fn opo_phase_times_add_up_and_are_positive() {
     let ctx = TrialContext::new();
@@ -111,7 +116,7 @@ fn the_same_seed_gives_the_same_record() {
 #[test]
 fn single_object_picking_succeeds_on_a_surface() {
     let ctx = TrialContext::new();
-    let ok = (0..40).filter(|&t| run(&ctx, &spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+    let ok = opo_successes(&ctx, "robotiq_2f85", "cube_m_s", Scenario::Surface, 1);
     assert!(ok >= 38, "robotiq_2f85 picked a single cube_m_s in {ok} of 40 trials");
 }
 
@@ -124,7 +129,7 @@ fn single_object_picking_succeeds_on_a_surface() {
 fn barrett_single_object_picking_succeeds_on_a_surface() {
     let ctx = TrialContext::new();
     let sparse = (0..40).filter(|&t| run(&ctx, &sparse_pick("barrett_bh8", t, &[])).success).count();
-    let default = (0..40).filter(|&t| run(&ctx, &spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+    let default = opo_successes(&ctx, "barrett_bh8", "cube_m_s", Scenario::Surface, 1);
     println!("barrett_bh8 single picks: {sparse}/40 on 6 cubes, {default}/40 on 12");
     assert!(sparse >= 38, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {sparse} of 40 trials");
     assert!(default >= 35, "barrett_bh8 picked a single cube_m_s (12 on the surface) in {default} of 40 trials");
@@ -138,7 +143,7 @@ fn barrett_single_object_picking_succeeds_on_a_surface() {
 #[test]
 fn barrett_picks_a_lying_cuboid_from_a_surface() {
     let ctx = TrialContext::new();
-    let ok = (0..40).filter(|&t| run(&ctx, &spec("barrett_bh8", "cuboid_m_s", Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+    let ok = opo_successes(&ctx, "barrett_bh8", "cuboid_m_s", Scenario::Surface, 1);
     assert!(ok >= 34, "barrett_bh8 picked a single cuboid_m_s (12 on the surface) in {ok} of 40 trials");
 }
 
@@ -152,7 +157,7 @@ fn barrett_picks_a_lying_cuboid_from_a_surface() {
 fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
     let ctx = TrialContext::new();
     for (object, least) in [("cylin_m_s", 30), ("ellip_m_s", 15)] {
-        let ok = (0..40).filter(|&t| run(&ctx, &spec("barrett_bh8", object, Scenario::Surface, Protocol::Opo, 1, t)).success).count();
+        let ok = opo_successes(&ctx, "barrett_bh8", object, Scenario::Surface, 1);
         assert!(ok >= least, "barrett_bh8 picked a single {object} (12 on the surface) in {ok} of 40 trials");
     }
 }
@@ -160,7 +165,7 @@ fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
 #[test]
 fn a_parallel_gripper_holds_two_far_more_often_than_four() {
     let ctx = TrialContext::new();
-    let osr = |p: u32| (0..40).filter(|&t| run(&ctx, &spec("robotiq_2f85", "cube_m_s", Scenario::Pile, Protocol::Opo, p, t)).success).count();
+    let osr = |p: u32| opo_successes(&ctx, "robotiq_2f85", "cube_m_s", Scenario::Pile, p);
     let (two, four) = (osr(2), osr(4));
     assert!(two >= four + 6, "OSR at p = 2: {two}/40, at p = 4: {four}/40");
 }

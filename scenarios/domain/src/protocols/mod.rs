@@ -29,7 +29,7 @@ use crate::objects::Catalogue;
 use crate::params::{ModelParamsKey, TrialParams, Word};
 use crate::rng::Rng;
 use crate::scenes::{SceneCache, SceneSpec, SettledScene};
-use crate::strategies::{self, envelope, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy, StrategyChoice};
+use crate::strategies::{self, observe, perceive, ObjectHint, ObservationKind, ObservationNoise, Strategy, StrategyChoice};
 use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 use recorder::Recorder;
 
@@ -275,9 +275,9 @@ impl TrialContext {
             let hand = HandParams::builtin(&spec.cell.hand).map_err(|e| SetupError(e.0))?;
             let scene = self.scene(spec, &settings)?;
             let model = self.model(spec, &scene, &hand)?;
-            Ok::<_, SetupError>((hand, scene, model))
+            Ok::<_, SetupError>((scene, model))
         })();
-        let (hand, scene, model) = match setup {
+        let (scene, model) = match setup {
             Ok(parts) => parts,
             Err(e) => {
                 record.status = TrialStatus::SetupFailed;
@@ -288,7 +288,7 @@ impl TrialContext {
         };
         let setup_wall = clock.elapsed().as_secs_f64();
         record.n_objects = scene.spec.n_objects;
-        let env = envelope(&hand);
+        let env = model.envelope;
         let physics_before = ws.times();
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
         world.guarded = settings.approach == Approach::Guarded;

@@ -28,6 +28,9 @@ pub struct TrialModel {
     pub layout: Layout,
     /// the TCP's start pose, where every round begins and ends
     pub home: (Vec3, Quat),
+    /// the hand as the planners see it (`strategies::envelope`), derived once with the model:
+    /// the Barrett's reach by opening takes its fingers' kinematics at 17 openings
+    pub envelope: HandEnvelope,
 }
 
 /// Sub-steps of a trial's steps in which no contact involves a moving body: the hand in free
@@ -50,7 +53,15 @@ impl TrialModel {
         let hand_bodies = hand.add_to(&mut builder, home.0, home.1, HAND_GROUP);
         let model = builder.build().map_err(|e| format!("trial model: {e}"))?;
         let touching: Vec<BodyId> = hand_bodies.links.iter().map(|l| l.body).chain(std::iter::once(hand_bodies.palm)).collect();
-        Ok(TrialModel { model: Arc::new(model), scene: bodies, hand: Arc::new(hand_bodies), hand_bodies: touching, layout, home })
+        Ok(TrialModel {
+            model: Arc::new(model),
+            scene: bodies,
+            hand: Arc::new(hand_bodies),
+            hand_bodies: touching,
+            layout,
+            home,
+            envelope: crate::strategies::envelope(hand),
+        })
     }
 }
 

@@ -273,7 +273,9 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 max_opening,
                 half_width: g.knuckle_offset,
                 reach_below: 0.016 + g.link_half_thickness + 0.004,
-                reach_by_opening: ReachCurve::sampled(max_opening, BARRETT_REACH_MARGIN, |opening| p.edge_below(opening + aperture_offset).unwrap_or(0.0)),
+                reach_by_opening: ReachCurve::sampled(max_opening, BARRETT_REACH_MARGIN, |opening| {
+                    p.edge_below(opening + aperture_offset).expect("an opening up to the widest")
+                }),
                 contact_below: 0.011,
                 outer_reach: 0.045 + g.link_half_thickness,
                 outer_rise: 0.033,

@@ -117,6 +117,7 @@ pub(super) fn grasp_height(set: &[&ObservedObject], hand: &HandEnvelope, reach: 
 fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> u32 {
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let across = Vec2::new(-axis.y, axis.x);
+    let reach = hand.reach_below_at(opening);
     obs.objects
         .iter()
         .filter(|o| {
@@ -124,7 +125,7 @@ fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening
             let r = o.half_extents.truncate().length() * 0.5 + 0.5 * o.half_extents.x.min(o.half_extents.y);
             let along = d.dot(axis).abs() <= 0.5 * opening - 0.3 * r;
             let side = d.dot(across).abs() <= hand.half_width + r;
-            along && side && in_reach_below(o, hand.reach_below_at(opening), centre.z)
+            along && side && in_reach_below(o, reach, centre.z)
         })
         .count() as u32
 }
@@ -330,19 +331,18 @@ const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
 fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(Candidate, f32)> {
     let base = principal_yaw(set);
     if let [one] = set {
+        // a round object between fingers 1 and 2 side by side meets their inner edges, and only
+        // a pinch between finger 3 and one of them holds it (`HandEnvelope::pinch_offset`)
+        let pinch = if one.rounded { hand.pinch_offset } else { 0.0 };
         let mut out = Vec::new();
         for turn in both_ways(hand, &SINGLE_TURNS) {
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
             let half_across = one.reach_along(Vec2::new(-yaw.sin(), yaw.cos()));
-            // a round object between fingers 1 and 2 side by side meets their inner edges, and
-            // only a pinch between finger 3 and one of them holds it (`HandEnvelope::pinch_offset`)
-            let pinch = if one.rounded { hand.pinch_offset } else { 0.0 };
-            let acrosses: Vec<f32> = SINGLE_SHIFTS_ACROSS
-                .into_iter()
-                .filter(|a| a.abs() <= ACROSS_SHARE * half_across + 1e-6)
-                .chain((pinch > 0.0).then_some([pinch, -pinch]).into_iter().flatten())
-                .collect();
+            let mut acrosses: Vec<f32> = SINGLE_SHIFTS_ACROSS.into_iter().filter(|a| a.abs() <= ACROSS_SHARE * half_across + 1e-6).collect();
+            if pinch > 0.0 {
+                acrosses.extend([pinch, -pinch]);
+            }
             for clearance in SINGLE_CLEARANCES {
                 let slack = clearance.min(0.5 * (hand.max_opening - (hi - lo))).max(0.0);
                 for along in SINGLE_SHIFTS_ALONG {
