@@ -36,6 +36,16 @@ fn opo_successes(ctx: &TrialContext, hand: &str, object: &str, scenario: Scenari
     (0..40).filter(|&t| run(ctx, &spec(hand, object, scenario, Protocol::Opo, p, t)).success).count()
 }
 
+/// Asserts that `hand` picks each object alone from the default 12-object surface in at least
+/// the given number of the 40 trials.
+fn assert_single_picks_on_surfaces(hand: &str, least: &[(&str, usize)]) {
+    let ctx = TrialContext::new();
+    for &(object, least) in least {
+        let ok = opo_successes(&ctx, hand, object, Scenario::Surface, 1);
+        assert!(ok >= least, "{hand} picked a single {object} (12 on the surface) in {ok} of 40 trials");
+    }
+}
+
 #[test]
 fn opo_phase_times_add_up_and_are_positive() {
     let ctx = TrialContext::new();
@@ -155,11 +165,7 @@ fn barrett_picks_a_lying_cuboid_from_a_surface() {
 /// ellipsoids in 9; 34 and 18 when written.
 #[test]
 fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
-    let ctx = TrialContext::new();
-    for (object, least) in [("cylin_m_s", 30), ("ellip_m_s", 15)] {
-        let ok = opo_successes(&ctx, "barrett_bh8", object, Scenario::Surface, 1);
-        assert!(ok >= least, "barrett_bh8 picked a single {object} (12 on the surface) in {ok} of 40 trials");
-    }
+    assert_single_picks_on_surfaces("barrett_bh8", &[("cylin_m_s", 30), ("ellip_m_s", 15)]);
 }
 
 #[test]
@@ -204,6 +210,16 @@ fn softhand_single_object_picking_by_cluster_and_drag() {
     let ok = records.iter().filter(|r| r.success).count();
     println!("softhand2 single picks: {ok}/40");
     assert!(ok >= 38, "softhand2 picked a single cube_m_s (6 on the surface) in {ok} of 40 trials");
+}
+
+/// Objects that roll are caged from above, the TCP no lower than their top and the pre-closed
+/// fingertips clear of the floor (`cluster_drag`'s `cage_height`), not raked along the floor,
+/// from which a ball rolls away. On the default 12-object surface the SoftHand-2 picked a
+/// single sphere in 29 and an ellipsoid in 24 of these 40 trials when written; with the TCP as
+/// low as for cubes, 15 and 9.
+#[test]
+fn softhand_cages_objects_that_roll() {
+    assert_single_picks_on_surfaces("softhand2", &[("sphere_m_s", 24), ("ellip_m_s", 19)]);
 }
 
 /// APT and PTA trials record the strategy of their multi-object rounds: the SoftHand-2's own.

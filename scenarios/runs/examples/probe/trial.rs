@@ -42,8 +42,23 @@ pub fn run(a: &[String], flags: &Flags) {
         );
         for rr in &r.round_records {
             println!(
-                "   round {} p {} q {} ta {:.2} tg {:.2} tl {:.2} tt {:.2} at ({:.3},{:.3},{:.3}) yaw {:.2} open {:.3} feas {}",
-                rr.round, rr.p, rr.q, rr.t_approach, rr.t_grasp, rr.t_lift, rr.t_transfer, rr.x, rr.y, rr.z, rr.yaw, rr.aperture, rr.feasible
+                "   round {} p {} q {} ta {:.2} tg {:.2} tl {:.2} tt {:.2} at ({:.3},{:.3},{:.3}) yaw {:.2} open {:.3} feas {} {:?} depth {:.3} push {:.0}N",
+                rr.round,
+                rr.p,
+                rr.q,
+                rr.t_approach,
+                rr.t_grasp,
+                rr.t_lift,
+                rr.t_transfer,
+                rr.x,
+                rr.y,
+                rr.z,
+                rr.yaw,
+                rr.aperture,
+                rr.feasible,
+                rr.failure,
+                rr.grasp_depth,
+                rr.approach_force
             );
         }
     }

@@ -7,7 +7,10 @@
 //! under them, and the thumb comes in from the wrist side: objects under the hand end up
 //! squeezed between the thumb and the fingers (the way a person sweeps crumbs together).
 //! Once the thumb is down the hand moves `DRAG` along its fingers while it closes, so the
-//! thumb pushes the objects into the fingers.
+//! thumb pushes the objects into the fingers. Objects that roll (balls, lying cylinders,
+//! ellipsoids) are caged instead of raked, since a ball pushed along the floor rolls ahead of
+//! the fingertips: over them the TCP stays at their top and the pre-closed fingertips arrive
+//! clear of the floor, so that the closing fingers come down around them (`cage_height`).
 //!
 //! So the model a user can replace is a pair of rectangles in the TCP frame (fingers along +y,
 //! the thumb at -y), `SWEEP`: the hand's footprint rectangle of the SPEC. It takes every object
@@ -76,6 +79,24 @@ pub const DRAG_AFTER: f64 = 0.3;
 /// The TCP's height above the floor at least: the palm then clears 35 mm objects and the
 /// curling fingertips reach the floor [m].
 const LOWEST_TCP: f32 = 0.02;
+/// The TCP's height above the floor at least over objects that roll (`ObservedObject::rounded`):
+/// the pre-closed fingertips, which hang down to 28 mm below the TCP (`probe softhand --mode fk
+/// --s1 0.35`), then arrive 2 mm clear of the floor [m]. See `cage_height`.
+const CAGE_TCP: f32 = 0.03;
+
+/// The TCP's lowest height over a cluster of objects that roll: `CAGE_TCP`, and no lower than
+/// the cluster's top, so that the fingers, whose tips meet at the TCP when the hand closes on
+/// nothing, come down around the objects and close under their widest section (a cage) rather
+/// than landing on the floor beside them and raking them: a ball raked along the floor rolls
+/// ahead of the fingertips and out past the thumb [m]. Single picks on the default 12-object
+/// surface, 40 trials, the probes' seeds and the tests' (`probe trial softhand2 OBJECT surface
+/// opo 1 40`, `--seeds test`), from the TCP at `LOWEST_TCP`: spheres 10 and 15 to 30 and 29,
+/// ellipsoids 11 and 9 to 27 and 24, cylinders 23 and 29 to 33 and 32. With `CAGE_TCP` alone
+/// (below a 35 mm ball's top): spheres 24 and 27, cylinders 29 and 30. Cubes, kept raking, would
+/// lose 4 of 40 at `CAGE_TCP`; cones, 15 mm high, hold at neither height.
+fn cage_height(obs: &Observation, set: &[usize]) -> f32 {
+    set.iter().map(|&i| obs.objects[i].top()).fold(CAGE_TCP, f32::max)
+}
 
 #[derive(Clone, Debug, Default)]
 pub struct ClusterDrag;
@@ -113,12 +134,13 @@ fn grasp(obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
     let mut best: Option<(Rank, GraspPlan)> = None;
     for set in clusters(&obs.objects, k) {
         let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
+        let lowest = if set.iter().any(|&i| obs.objects[i].rounded) { cage_height(obs, &set) } else { LOWEST_TCP };
         let spread = spread_of(obs, &set);
         for step in 0..YAWS {
             // the direction the fingers point, world frame
             let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
             for slide in SLIDES {
-                let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32);
+                let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32, lowest);
                 let room = room_around(obs, &set, plan.position.truncate(), yaw);
                 let rank = rank(obs, &plan, walls, room, spread, k as u32);
                 if best.as_ref().is_none_or(|(b, _)| rank > *b) {
@@ -215,9 +237,9 @@ fn wall_overshoot(obs: &Observation, (lo, hi): (Vec2, Vec2), tcp: Vec2, yaw: f32
         .fold(0.0, f32::max)
 }
 
-/// The plan with the cluster's centre `slide` out along the fingers from the pinch, and
-/// whether the hand clears the walls.
-fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32) -> (GraspPlan, bool) {
+/// The plan with the cluster's centre `slide` out along the fingers from the pinch, the TCP
+/// no lower than `lowest` above the floor, and whether the hand clears the walls.
+fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide: f32, k: u32, lowest: f32) -> (GraspPlan, bool) {
     let along = Vec2::new(yaw.cos(), yaw.sin());
     let tcp = centre.truncate() - along * slide;
     // objects whose centre lies in the sweep grown by `margin`
@@ -232,7 +254,7 @@ fn plan_at(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, slide
     let plan = GraspPlan {
         feasible: predicted == k && touched == k && walls,
         predicted,
-        position: Vec3::new(tcp.x, tcp.y, (centre.z + 0.0025).max(LOWEST_TCP)),
+        position: Vec3::new(tcp.x, tcp.y, (centre.z + 0.0025).max(lowest)),
         yaw,
         // the softhand2 opens to a pre-shape, not an aperture
         opening: 0.0,
