@@ -168,6 +168,20 @@ fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
     assert_single_picks_on_surfaces("barrett_bh8", &[("cylin_m_s", 30), ("ellip_m_s", 15)]);
 }
 
+/// Two round objects in a row meet on the line of their centres; squeezed along another line
+/// they slide past each other, so the planner does not turn the closing axis off a round row
+/// (it still does for square faces). Pairs of lying cylinders by the Robotiq, 40 trials: from the
+/// default 12-object surface 36, from the 30-object pile 31 when written; with the closing axis
+/// turned up to 24 degrees as for cubes, 31 and 26.
+#[test]
+fn a_parallel_gripper_squeezes_a_row_of_round_objects_along_its_centres() {
+    let ctx = TrialContext::new();
+    for (scenario, least) in [(Scenario::Surface, 34), (Scenario::Pile, 29)] {
+        let ok = opo_successes(&ctx, "robotiq_2f85", "cylin_m_s", scenario, 2);
+        assert!(ok >= least, "robotiq_2f85 held exactly two cylin_m_s from a {} in {ok} of 40 trials", scenario.name());
+    }
+}
+
 #[test]
 fn a_parallel_gripper_holds_two_far_more_often_than_four() {
     let ctx = TrialContext::new();

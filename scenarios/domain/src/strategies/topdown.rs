@@ -357,8 +357,11 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         }
         return out;
     }
+    // round objects in a row meet on the line of their centres: squeezed along another line
+    // they slide past each other, so only square-faced rows are turned
+    let turns: &[f32] = if set.iter().any(|o| o.rounded) { &[0.0] } else { &MULTI_TURNS };
     let mut out = Vec::new();
-    for turn in both_ways(hand, &MULTI_TURNS) {
+    for turn in both_ways(hand, turns) {
         let yaw = base + turn.to_radians();
         let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
         let lengthwise = if along_a_long_axis(set, Vec2::from_angle(yaw)) { LENGTHWISE_COST } else { 0.0 };
@@ -396,7 +399,14 @@ const LENGTHWISE_TURN: f32 = 30.0;
 const LENGTHWISE_COST: f32 = 0.05;
 
 /// turns of a multi-object grasp's closing axis off the set's line [deg]: a few degrees keep
-/// the row between the pads and may take a finger off a neighbour's corner
+/// the row between the pads and may take a finger off a neighbour's corner. Not for a row with
+/// a round member (`ObservedObject::rounded`): round objects meet on the line of their
+/// centres, and squeezed along another line the contact's normal leans off the squeeze by the
+/// turn and they slide past each other (at 14-30 degrees, traced pairs of ellipsoids ended
+/// side by side between the pads). Robotiq, exactly two of 40 (`medium_opo.toml` cut to the
+/// Robotiq's pairs of round objects and cones, `trials = 40`), with the turns and without: from
+/// piles cylinders 25 to 31, cones 8 to 15, ellipsoids 18 to 23, spheres 36 to 35; from surfaces
+/// 28 to 37, 22 to 24, 24 to 25, 33 to 40. Turns up to 8 degrees: 221 of those 320, none 230.
 const MULTI_TURNS: [f32; 7] = [0.0, -8.0, 8.0, -16.0, 16.0, -24.0, 24.0];
 /// clearances each side of the row [m], as for single picks
 const MULTI_CLEARANCES: [f32; 3] = [CLEARANCE, 0.007, 0.004];
