@@ -182,6 +182,17 @@ fn a_parallel_gripper_squeezes_a_row_of_round_objects_along_its_centres() {
     }
 }
 
+/// Elongated objects are taken side by side, their long axes across the closing axis, not end
+/// to end, where they meet on their narrow ends and buckle out: such a plan is infeasible and
+/// ranks below the others. Pairs of ellipsoids by the Robotiq from the default 12-object
+/// surface, 40 trials: 36 when written; 30 when a lengthwise plan only cost a little more.
+#[test]
+fn a_parallel_gripper_takes_elongated_objects_side_by_side() {
+    let ctx = TrialContext::new();
+    let ok = opo_successes(&ctx, "robotiq_2f85", "ellip_m_s", Scenario::Surface, 2);
+    assert!(ok >= 34, "robotiq_2f85 held exactly two ellip_m_s from a surface in {ok} of 40 trials");
+}
+
 #[test]
 fn a_parallel_gripper_holds_two_far_more_often_than_four() {
     let ctx = TrialContext::new();

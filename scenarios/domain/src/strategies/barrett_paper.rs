@@ -172,7 +172,7 @@ fn tripod_grasp(
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    Candidate { plan, walls_ok, landing }
+    Candidate { plan, walls_ok, landing, lengthwise: false }
 }
 
 /// Whether `q` lies inside the triangle of the three finger faces.

@@ -211,6 +211,8 @@ pub(super) struct Candidate {
     pub plan: GraspPlan,
     pub walls_ok: bool,
     pub landing: f32,
+    /// the closing axis runs along an elongated member's long axis (`along_a_long_axis`)
+    pub lengthwise: bool,
 }
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
@@ -259,18 +261,19 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    (Candidate { plan, walls_ok, landing }, span)
+    (Candidate { plan, walls_ok, landing, lengthwise: false }, span)
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then with nothing over the set (`covered`), then with
 /// the set standing level (`side_by_side`), then (taking several) sweeping in the target
-/// count, then landing least deep on objects under its fingers. Ranking the count before the landing among infeasible multi-object plans:
+/// count, then not along an elongated member's long axis (`along_a_long_axis`), then landing
+/// least deep on objects under its fingers. Ranking the count before the landing among infeasible multi-object plans:
 /// Robotiq from piles, exactly two in 9 and 3 of 20 (`probe trial robotiq_2f85 cube_m_s pile
 /// opo 2 20`, `--seeds test` and not; 8 and 2 before), on surfaces 19 and 17 (18, 17); for
 /// single picks it cost the Barrett 3 of 40 on 12 cubes.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-struct Rank(bool, bool, bool, bool, bool, bool, f32);
+struct Rank(bool, bool, bool, bool, bool, bool, bool, f32);
 
 /// landing depths a multi-object grasp tells apart [m]: within one step the cheaper plan
 /// (the wider clearance, the line itself) wins
@@ -278,7 +281,7 @@ const LANDING_STEP: f32 = 0.005;
 
 fn rank(obs: &Observation, c: &Candidate, covered: bool, level: bool, p: u32) -> Rank {
     let landing = if p == 1 { c.landing } else { (c.landing / LANDING_STEP).ceil() };
-    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !covered, level, p == 1 || c.plan.predicted == p, -landing)
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !covered, level, p == 1 || c.plan.predicted == p, !c.lengthwise, -landing)
 }
 
 /// Whether the objects of `set` stand side by side at one height: every two share a band at
@@ -364,11 +367,13 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
     for turn in both_ways(hand, turns) {
         let yaw = base + turn.to_radians();
         let turned = turn.rem_euclid(180.0).min(180.0 - turn.rem_euclid(180.0));
-        let lengthwise = if along_a_long_axis(set, Vec2::from_angle(yaw)) { LENGTHWISE_COST } else { 0.0 };
+        let lengthwise = along_a_long_axis(set, Vec2::from_angle(yaw));
         for clearance in MULTI_CLEARANCES {
             for across in MULTI_SHIFTS_ACROSS {
-                let (c, span) = grasp_of(obs, hand, set, p, yaw, Vec2::new(0.0, across), clearance);
-                out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned + lengthwise));
+                let (mut c, span) = grasp_of(obs, hand, set, p, yaw, Vec2::new(0.0, across), clearance);
+                c.lengthwise = lengthwise;
+                c.plan.feasible &= !lengthwise;
+                out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned));
             }
         }
     }
@@ -377,7 +382,13 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
 
 /// Whether the closing axis (unit `axis`) runs within `LENGTHWISE_TURN` of the long axis of
 /// an elongated member of `set` (its footprint `ELONGATED` times longer than wide): objects
-/// held end to end meet on their narrow ends and buckle out between the pads.
+/// held end to end meet on their narrow ends and buckle out between the pads. Such a plan is
+/// infeasible and ranks below every other plan alike but for the landing (`rank`); before, it
+/// only cost 0.05 m more than one across every long axis, so a feasible grasp of an ellipsoid
+/// lying across the closing axis and one along it outranked every infeasible one. Robotiq,
+/// exactly two of 40 (`medium_opo.toml` cut to the Robotiq, p = 2, cones and ellipsoids,
+/// `trials = 40`): ellipsoids from surfaces 25 to 37, from piles 23 to 25; cones 24 to 25 and
+/// 15 to 14.
 fn along_a_long_axis(set: &[&ObservedObject], axis: Vec2) -> bool {
     set.iter().any(|o| {
         let (long, short) = (o.footprint.x.max(o.footprint.y), o.footprint.x.min(o.footprint.y));
@@ -391,12 +402,6 @@ fn along_a_long_axis(set: &[&ObservedObject], axis: Vec2) -> bool {
 const ELONGATED: f32 = 1.2;
 /// how near an elongated object's long axis a closing axis counts as along it [deg]
 const LENGTHWISE_TURN: f32 = 30.0;
-/// what a multi-object grasp along an elongated member's long axis costs beyond its span [m]:
-/// more than spans differ, so among equally ranked plans one across every long axis wins.
-/// Robotiq exactly two on 12-object surfaces, 40 trials (`medium_opo.toml` cut to the Robotiq,
-/// OPO p = 2, cone, ellipsoid, cuboid and cylinder, `trials = 40`): cones 11 to 16, ellipsoids
-/// 18 to 19, cuboids and cylinders unchanged; from piles cones 12 to 13, the others within one
-const LENGTHWISE_COST: f32 = 0.05;
 
 /// turns of a multi-object grasp's closing axis off the set's line [deg]: a few degrees keep
 /// the row between the pads and may take a finger off a neighbour's corner. Not for a row with
