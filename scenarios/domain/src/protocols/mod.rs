@@ -251,13 +251,14 @@ impl TrialContext {
         self.scenes.get(&scene).map_err(|e| SetupError(e.to_string()))
     }
 
-    /// The shared model of a trial's cell.
-    fn model(&self, spec: &TrialSpec, scene: &SettledScene, hand: &HandParams) -> Result<Arc<TrialModel>, SetupError> {
+    /// The shared model of a trial's cell; the hand's parameters are read only to build it.
+    fn model(&self, spec: &TrialSpec, scene: &SettledScene) -> Result<Arc<TrialModel>, SetupError> {
         let key = (spec.cell.hand.clone(), spec.cell.object.clone(), spec.cell.scenario as u8, scene.spec.n_objects, spec.params.model_key());
         if let Some(m) = self.models.lock().expect("model cache").get(&key) {
             return Ok(m.clone());
         }
-        let built = Arc::new(TrialModel::build(scene, hand).map_err(SetupError)?);
+        let hand = HandParams::builtin(&spec.cell.hand).map_err(|e| SetupError(e.0))?;
+        let built = Arc::new(TrialModel::build(scene, &hand).map_err(SetupError)?);
         Ok(self.models.lock().expect("model cache").entry(key).or_insert(built).clone())
     }
 
@@ -272,9 +273,8 @@ impl TrialContext {
         let settings = self.settings(&spec.params);
         let mut record = empty_record(spec, &settings);
         let setup = (|| {
-            let hand = HandParams::builtin(&spec.cell.hand).map_err(|e| SetupError(e.0))?;
             let scene = self.scene(spec, &settings)?;
-            let model = self.model(spec, &scene, &hand)?;
+            let model = self.model(spec, &scene)?;
             Ok::<_, SetupError>((scene, model))
         })();
         let (scene, model) = match setup {
