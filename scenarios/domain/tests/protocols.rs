@@ -36,13 +36,13 @@ fn opo_successes(ctx: &TrialContext, hand: &str, object: &str, scenario: Scenari
     (0..40).filter(|&t| run(ctx, &spec(hand, object, scenario, Protocol::Opo, p, t)).success).count()
 }
 
-/// Asserts that `hand` picks each object alone from the default 12-object surface in at least
-/// the given number of the 40 trials.
-fn assert_single_picks_on_surfaces(hand: &str, least: &[(&str, usize)]) {
+/// Asserts that `hand`, taking `p` at a time, holds exactly p in at least the given number of
+/// the 40 OPO trials of each (object, default scene) cell.
+fn assert_opo_successes(hand: &str, p: u32, least: &[(&str, Scenario, usize)]) {
     let ctx = TrialContext::new();
-    for &(object, least) in least {
-        let ok = opo_successes(&ctx, hand, object, Scenario::Surface, 1);
-        assert!(ok >= least, "{hand} picked a single {object} (12 on the surface) in {ok} of 40 trials");
+    for &(object, scenario, least) in least {
+        let ok = opo_successes(&ctx, hand, object, scenario, p);
+        assert!(ok >= least, "{hand} held exactly {p} {object} from the default {} in {ok} of 40 trials", scenario.name());
     }
 }
 
@@ -125,9 +125,7 @@ fn the_same_seed_gives_the_same_record() {
 
 #[test]
 fn single_object_picking_succeeds_on_a_surface() {
-    let ctx = TrialContext::new();
-    let ok = opo_successes(&ctx, "robotiq_2f85", "cube_m_s", Scenario::Surface, 1);
-    assert!(ok >= 38, "robotiq_2f85 picked a single cube_m_s in {ok} of 40 trials");
+    assert_opo_successes("robotiq_2f85", 1, &[("cube_m_s", Scenario::Surface, 38)]);
 }
 
 /// The Barrett hand's open fingers reach 52 mm past the opening on both sides, fingers 1 and
@@ -152,9 +150,7 @@ fn barrett_single_object_picking_succeeds_on_a_surface() {
 /// and it picked 15 of these 40; 38 when written.
 #[test]
 fn barrett_picks_a_lying_cuboid_from_a_surface() {
-    let ctx = TrialContext::new();
-    let ok = opo_successes(&ctx, "barrett_bh8", "cuboid_m_s", Scenario::Surface, 1);
-    assert!(ok >= 34, "barrett_bh8 picked a single cuboid_m_s (12 on the surface) in {ok} of 40 trials");
+    assert_opo_successes("barrett_bh8", 1, &[("cuboid_m_s", Scenario::Surface, 34)]);
 }
 
 /// Round objects alone on the default 12-object surface: the Barrett's fingers 1 and 2 stand
@@ -165,7 +161,7 @@ fn barrett_picks_a_lying_cuboid_from_a_surface() {
 /// ellipsoids in 9; 34 and 18 when written.
 #[test]
 fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
-    assert_single_picks_on_surfaces("barrett_bh8", &[("cylin_m_s", 30), ("ellip_m_s", 15)]);
+    assert_opo_successes("barrett_bh8", 1, &[("cylin_m_s", Scenario::Surface, 30), ("ellip_m_s", Scenario::Surface, 15)]);
 }
 
 /// Two round objects in a row meet on the line of their centres; squeezed along another line
@@ -175,11 +171,7 @@ fn barrett_pinches_round_objects_between_finger_3_and_one_of_the_pair() {
 /// turned up to 24 degrees as for cubes, 31 and 26.
 #[test]
 fn a_parallel_gripper_squeezes_a_row_of_round_objects_along_its_centres() {
-    let ctx = TrialContext::new();
-    for (scenario, least) in [(Scenario::Surface, 34), (Scenario::Pile, 29)] {
-        let ok = opo_successes(&ctx, "robotiq_2f85", "cylin_m_s", scenario, 2);
-        assert!(ok >= least, "robotiq_2f85 held exactly two cylin_m_s from a {} in {ok} of 40 trials", scenario.name());
-    }
+    assert_opo_successes("robotiq_2f85", 2, &[("cylin_m_s", Scenario::Surface, 34), ("cylin_m_s", Scenario::Pile, 29)]);
 }
 
 /// Elongated objects are taken side by side, their long axes across the closing axis, not end
@@ -188,9 +180,7 @@ fn a_parallel_gripper_squeezes_a_row_of_round_objects_along_its_centres() {
 /// surface, 40 trials: 36 when written; 30 when a lengthwise plan only cost a little more.
 #[test]
 fn a_parallel_gripper_takes_elongated_objects_side_by_side() {
-    let ctx = TrialContext::new();
-    let ok = opo_successes(&ctx, "robotiq_2f85", "ellip_m_s", Scenario::Surface, 2);
-    assert!(ok >= 34, "robotiq_2f85 held exactly two ellip_m_s from a surface in {ok} of 40 trials");
+    assert_opo_successes("robotiq_2f85", 2, &[("ellip_m_s", Scenario::Surface, 34)]);
 }
 
 #[test]
@@ -244,7 +234,7 @@ fn softhand_single_object_picking_by_cluster_and_drag() {
 /// low as for cubes, 15 and 9.
 #[test]
 fn softhand_cages_objects_that_roll() {
-    assert_single_picks_on_surfaces("softhand2", &[("sphere_m_s", 24), ("ellip_m_s", 19)]);
+    assert_opo_successes("softhand2", 1, &[("sphere_m_s", Scenario::Surface, 24), ("ellip_m_s", Scenario::Surface, 19)]);
 }
 
 /// APT and PTA trials record the strategy of their multi-object rounds: the SoftHand-2's own.
