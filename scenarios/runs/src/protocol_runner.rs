@@ -5,7 +5,8 @@ use engine::Workspace;
 use crate::sweep::{check_sweep, SkippedCell, Sweep, SweepError, TrialRunner};
 use scenarios::hands::HandParams;
 use scenarios::protocols::TrialContext;
-use scenarios::strategies::envelope;
+use scenarios::strategies::{envelope, HandEnvelope};
+use std::collections::BTreeMap;
 
 /// Runs trials through the OPO, APT and PTA protocols with the built-in strategies, or with
 /// a user's planner (`ProtocolRunner { context: TrialContext::new().with_planner(..) }`).
@@ -34,9 +35,17 @@ impl TrialRunner for ProtocolRunner {
     /// The sweep's own checks, then the cells whose hand has no strategy for them.
     fn validate(&self, sweep: &Sweep) -> Result<Vec<SkippedCell>, SweepError> {
         let mut skipped = check_sweep(sweep)?;
-        for cell in sweep.cells() {
-            let Ok(hand) = HandParams::builtin(&cell.key.hand) else { continue };
-            let env = envelope(&hand);
+        // each hand's envelope once, not once per cell: the Barrett's takes its fingers'
+        // kinematics at 17 openings (about 0.4 ms)
+        let cells = sweep.cells();
+        let mut envelopes: BTreeMap<&str, HandEnvelope> = BTreeMap::new();
+        for cell in &cells {
+            let hand = cell.key.hand.as_str();
+            if !envelopes.contains_key(hand) {
+                let Ok(params) = HandParams::builtin(hand) else { continue };
+                envelopes.insert(hand, envelope(&params));
+            }
+            let env = envelopes[hand];
             let settings = self.context.settings(&cell.params);
             let strategy = settings.strategy_for(&env, cell.key.target.max(1));
             if let Some(reason) = strategy.unsuitable(&env, cell.key.scenario) {
