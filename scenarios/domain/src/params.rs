@@ -127,8 +127,9 @@ pub enum Setting {
     BinDepth,
     /// wall height of both bins: the rim [m]
     BinWallHeight,
-    /// how the arm comes down to the grasp: "direct" (to the planned depth, whatever it
-    /// meets) or "guarded" (stops once the objects push back with the arm's `guard_force`)
+    /// how the arm comes down to the grasp: "limited" (presses with at most the arm's
+    /// `push_force`), "direct" (to the planned depth, whatever it meets) or "guarded" (stops
+    /// once the objects push back with the arm's `guard_force`)
     Approach,
     /// perturb every executed grasp (datasets): true or false
     Explore,
@@ -227,7 +228,7 @@ impl Setting {
             Setting::BinDepth => "inner floor depth (y) of both bins [m], 0.1 to 2 (default 0.20); the target bin stays 0.25 m beyond the source",
             Setting::BinWallHeight => "wall height of both bins, the rim [m], 0.02 to 0.5 (default 0.10)",
             Setting::Approach => {
-                "how the arm comes down to the grasp: \"direct\" (default: to the planned depth, whatever it meets) or \"guarded\" (the arm's force-limited move: it stops once the objects push the hand back up with the arm's guard_force, data/hands/*.toml)"
+                "how the arm comes down to the grasp: \"limited\" (default: the arm's force-limited descent; it presses on what the hand lands on with at most the arm's push_force, holds while the objects push back harder, and grasps where it stands once they have not given in 0.3 s), \"direct\" (to the planned depth, whatever it meets and however hard: a kinematic arm) or \"guarded\" (the arm's guarded move: it stops once the objects push the hand back up with the arm's guard_force; both forces in data/hands/*.toml)"
             }
             Setting::Explore => {
                 "true: every executed grasp is the plan with Gaussian errors on its x, y, yaw and opening, seeded per round, so datasets hold failures too (default false; rounds keep the plan in plan_x .. plan_aperture)"

@@ -192,9 +192,9 @@ impl fmt::Display for TrialStatus {
 pub enum RoundFailure {
     /// exactly p held after the hold
     None,
-    /// fewer than p held, and the hand came down on the objects: the guarded descent stopped
-    /// on them above the grasp depth (`approach = "guarded"`), or a direct one met them with
-    /// more than the arm's `guard_force` pushing it back up
+    /// fewer than p held, and the hand came down on the objects: they pushed it back up with
+    /// more than the arm's `guard_force` in the descent, whichever the `approach` (the default
+    /// force-limited one then holds at `push_force`, a guarded one stops, a direct one drives on)
     ApproachBlocked,
     /// the fingers closed without pressing on any object
     ClosedOnNothing,

@@ -132,7 +132,9 @@ fn single_object_picking_succeeds_on_a_surface() {
 /// 2 75 mm across, finger 3 25 mm: on six cubes there is room (39 of these 40 when written;
 /// the issue asks 95 %, 38 of 40); on the default 12-cube surface it picks where finger 3
 /// alone lands beside a neighbour (37 of 40 when written, 94 and 92 of 100 on two other
-/// seed sets; 30 of 40 when the planner took both sides as wide).
+/// seed sets; 30 of 40 when the planner took both sides as wide). Where every grasp lands a
+/// finger on a neighbour, a descent driven on shoved it aside; the force-limited one stops on
+/// it, and the fingers close from above: 33 of 40 (89 of 100 on another seed set, 97 driven).
 #[test]
 fn barrett_single_object_picking_succeeds_on_a_surface() {
     let ctx = TrialContext::new();
@@ -140,7 +142,7 @@ fn barrett_single_object_picking_succeeds_on_a_surface() {
     let default = opo_successes(&ctx, "barrett_bh8", "cube_m_s", Scenario::Surface, 1);
     println!("barrett_bh8 single picks: {sparse}/40 on 6 cubes, {default}/40 on 12");
     assert!(sparse >= 38, "barrett_bh8 picked a single cube_m_s (6 on the surface) in {sparse} of 40 trials");
-    assert!(default >= 35, "barrett_bh8 picked a single cube_m_s (12 on the surface) in {default} of 40 trials");
+    assert!(default >= 32, "barrett_bh8 picked a single cube_m_s (12 on the surface) in {default} of 40 trials");
 }
 
 /// A cuboid (20 mm high) lying on the default 12-object surface: the Barrett's open fingers
@@ -337,29 +339,44 @@ fn an_impossible_hand_command_is_a_hand_error_that_counts_as_a_failure() {
     }
 }
 
-/// The descent to a grasp: a direct one reaches the planned depth; a guarded one reaches it
-/// or stops above it, and stops only where the objects pushed the hand back up with the arm's
-/// guard force. Robotiq pairs from the default 30-cube piles, where fingers do land on cubes.
+/// The descent to a grasp, each `approach`: a direct one reaches the planned depth however
+/// hard the pile pushes back; a force-limited one (the default) and a guarded one reach it or
+/// end above it, and end above it only where the objects pushed the hand back up with more
+/// than the arm's push force (force-limited) or guard force (guarded). Robotiq pairs from the
+/// default 30-cube piles, where fingers do land on cubes: the direct descents there meet far
+/// more than the arm's push force (up to 1,400 N in these trials when written).
 #[test]
-fn a_guarded_descent_stops_above_the_grasp_only_where_the_pile_pushes_back() {
+fn a_bounded_descent_ends_above_the_grasp_only_where_the_pile_pushes_back() {
     let ctx = TrialContext::new();
-    let guard = scenarios::hands::HandParams::builtin("robotiq_2f85").unwrap().guard_force() as f64;
-    let (mut stopped, mut rounds) = (0, 0);
+    let arm = scenarios::hands::HandParams::builtin("robotiq_2f85").unwrap();
+    let (guard, push) = (arm.guard_force() as f64, arm.push_force() as f64);
+    let (mut short_of, mut hardest_direct, mut rounds) = ([0; 3], 0.0f64, 0);
     for trial in 0..6 {
         let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Pile, Protocol::Opo, 2, trial);
-        let direct = run(&ctx, &s);
-        s.params = TrialParams::of(&[SettingValue::Approach(Approach::Guarded)]);
-        let guarded = run(&ctx, &s);
-        for (r, is_guarded) in [(&direct, false), (&guarded, true)] {
+        for (k, approach) in [Approach::Direct, Approach::Limited, Approach::Guarded].into_iter().enumerate() {
+            s.params = TrialParams::of(&[SettingValue::Approach(approach)]);
+            let r = run(&ctx, &s);
             for round in &r.round_records {
                 rounds += 1;
                 let short = round.grasp_depth - round.z;
-                assert!(short > -1e-3, "the TCP went {:.1} mm below the planned depth", -1e3 * short);
-                if !is_guarded {
-                    assert!(short < 1e-3, "a direct descent ended {:.1} mm above the planned depth", 1e3 * short);
-                } else if short > 1e-3 {
-                    stopped += 1;
-                    assert!(round.approach_force > guard, "stopped {:.1} mm short with only {:.1} N pushing back", 1e3 * short, round.approach_force);
+                assert!(short > -1e-3, "{approach:?}: the TCP went {:.1} mm below the planned depth", -1e3 * short);
+                let bound = match approach {
+                    Approach::Direct => {
+                        assert!(short < 1e-3, "a direct descent ended {:.1} mm above the planned depth", 1e3 * short);
+                        hardest_direct = hardest_direct.max(round.approach_force);
+                        continue;
+                    }
+                    Approach::Limited => push,
+                    Approach::Guarded => guard,
+                };
+                if short > 1e-3 {
+                    short_of[k] += 1;
+                    assert!(
+                        round.approach_force > bound,
+                        "{approach:?}: ended {:.1} mm short with only {:.1} N pushing back",
+                        1e3 * short,
+                        round.approach_force
+                    );
                 }
                 if round.failure == scenarios::trial::RoundFailure::ApproachBlocked {
                     assert!(round.approach_force > guard, "approach_blocked without the hand landing: {round:?}");
@@ -367,8 +384,60 @@ fn a_guarded_descent_stops_above_the_grasp_only_where_the_pile_pushes_back() {
             }
         }
     }
-    assert_eq!(rounds, 12);
-    assert!(stopped > 0, "no guarded descent stopped on the pile in 6 trials");
+    assert_eq!(rounds, 18);
+    assert!(hardest_direct > 2.0 * push, "the direct descents met at most {hardest_direct:.0} N");
+    assert!(short_of[1] > 0 && short_of[2] > 0, "descents that ended on the pile in 6 trials (force-limited, guarded): {:?}", &short_of[1..]);
+}
+
+/// The force-limited descent holds, rather than drives on, once the objects push back with
+/// more than the arm's push force. The Robotiq, opened to 20 mm over a lone 35 mm cube, comes
+/// down to a depth that would put its pads' lower edges 10 mm into the cube's top face: both
+/// pads land on the face, so the descent ends with them on it (the TCP 10 mm above the planned
+/// depth) and the cube where it stood. Driven straight down instead, the pads reach the depth
+/// through the cube, which cannot sink into the floor, with several times the push force
+/// (890 N when written, the cube pushed 4 mm: pressed into the floor and squeezed aside).
+#[test]
+fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
+    use scenarios::hands::Opening;
+    use scenarios::protocols::{TrialModel, TrialWorld, PRESS_WAIT};
+    let ctx = TrialContext::new();
+    let hand = scenarios::hands::HandParams::builtin("robotiq_2f85").unwrap();
+    let reach = scenarios::strategies::envelope(&hand).reach_below;
+    let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0);
+    s.params = TrialParams::of(&[SettingValue::NObjects(1)]);
+    let settings = ctx.settings(&s.params);
+    let scene = ctx.scene(&s, &settings).unwrap();
+    let model = TrialModel::build(&scene, &hand).unwrap();
+    let mut ends = Vec::new();
+    for limited in [true, false] {
+        let mut ws = Workspace::new();
+        let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
+        let cube = world.objects()[0];
+        let start = world.state.body_position(world.model(), cube);
+        let top = start.z + 0.0175;
+        let target = engine::Vec3::new(start.x, start.y, top + reach - 0.010);
+        world.hand.open(Opening::Aperture(0.02)).unwrap();
+        world.move_tcp(target + engine::Vec3::new(0.0, 0.0, 0.05), 0.0).unwrap();
+        world.until_grip(3.0, |g| g != scenarios::hands::Grip::Opening).unwrap();
+        let push = hand.push_force();
+        let most = if limited { world.move_tcp_limited(target, 0.0, push, PRESS_WAIT) } else { world.move_tcp_guarded(target, 0.0, f32::INFINITY) }.unwrap();
+        let tcp = world.hand.hand().tcp_pose(world.model(), &world.state).0;
+        let moved = (world.state.body_position(world.model(), cube) - start).length();
+        ends.push((tcp.z - target.z, moved, most));
+    }
+    let [(short, moved, most), (direct_short, direct_moved, direct_most)] = ends[..] else { unreachable!() };
+    assert!(
+        (short - 0.010).abs() < 1.5e-3 && moved < 1e-3 && most > hand.push_force(),
+        "force-limited: {:.1} mm short, the cube moved {:.1} mm, {most:.0} N",
+        1e3 * short,
+        1e3 * moved
+    );
+    assert!(
+        direct_short.abs() < 1e-3 && direct_moved > 0.002 && direct_most > 3.0 * hand.push_force(),
+        "direct: {:.1} mm short, the cube moved {:.1} mm, {direct_most:.0} N",
+        1e3 * direct_short,
+        1e3 * direct_moved
+    );
 }
 
 /// A trial whose scene cannot be built (an object the catalogue does not have, reached past

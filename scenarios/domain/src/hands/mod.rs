@@ -164,6 +164,12 @@ impl HandParams {
         self.arm().guard_force
     }
 
+    /// The most the arm presses on what the hand lands on in a force-limited descent [N]
+    /// (`[arm] push_force`).
+    pub fn push_force(&self) -> f32 {
+        self.arm().push_force
+    }
+
     /// Adds the hand, fully open, with its TCP at the given pose; bodies are named
     /// `hand/<link>`. `group` must be non-zero and used by nothing else in the model.
     pub fn add_to(&self, builder: &mut ModelBuilder, tcp_position: Vec3, tcp_rotation: Quat, group: u32) -> HandBodies {
@@ -383,6 +389,9 @@ mod tests {
         assert!(e.contains("unknown field `strok`"), "{e}");
         let e = HandParams::from_toml_str("model = \"nope\"", "x.toml").unwrap_err().0;
         assert!(e.contains("x.toml: model: unknown hand model 'nope'"), "{e}");
+        let text = BUILTIN[0].1.replace("push_force = 150.0", "push_force = 5.0");
+        let e = HandParams::from_toml_str(&text, "x.toml").unwrap_err().0;
+        assert_eq!(e, "x.toml: arm.push_force: must be at least arm.guard_force (10 N), got 5 N");
     }
 
     #[test]

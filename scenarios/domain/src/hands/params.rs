@@ -27,6 +27,9 @@ pub struct ArmParams {
     /// a guarded descent stops once the hand's contact force passes this [N]: the arm's
     /// force-limited move, which keeps fingers landing on a pile from driving into it
     pub guard_force: f32,
+    /// a force-limited descent presses on what the hand lands on with at most this [N]: the
+    /// arm's tool force limit, beyond which it holds still until what it presses on gives
+    pub push_force: f32,
 }
 
 impl ArmParams {
@@ -36,7 +39,12 @@ impl ArmParams {
 
     pub(super) fn validate(&self) -> Result<(), String> {
         self.limits().validate().map_err(|e| format!("arm.{e}"))?;
-        positive("arm.guard_force", self.guard_force)
+        positive("arm.guard_force", self.guard_force)?;
+        positive("arm.push_force", self.push_force)?;
+        if self.push_force < self.guard_force {
+            return Err(format!("arm.push_force: must be at least arm.guard_force ({} N), got {} N", self.guard_force, self.push_force));
+        }
+        Ok(())
     }
 }
 

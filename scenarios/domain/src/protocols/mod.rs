@@ -15,7 +15,7 @@ mod world;
 
 pub use count::{held, Counting};
 pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
-pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
+pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld, PRESS_WAIT};
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
@@ -109,7 +109,7 @@ impl Default for TrialSettings {
             planner: None,
             strategy: StrategyChoice::Planned,
             paper_spread: strategies::BARRETT_PAPER_SPREAD,
-            approach: Approach::Direct,
+            approach: Approach::Limited,
             explore: None,
         }
     }
@@ -172,18 +172,24 @@ impl TrialSettings {
 /// How the arm comes down to the grasp (the sweep's `approach` setting).
 #[derive(Copy, Clone, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Approach {
-    /// to the planned depth, whatever it meets
+    /// the arm's force-limited descent: it presses on what the hand lands on with at most
+    /// the arm's `push_force`, holds still while the objects push back harder and moves on when
+    /// they give, and grasps where it stands once they have not given for `PRESS_WAIT`
     #[default]
+    Limited,
+    /// to the planned depth, whatever it meets and however hard (a kinematic arm, as in the
+    /// published CoppeliaSim baselines)
     Direct,
-    /// the arm's force-limited move: it stops once the objects push the hand back with the
-    /// arm's `guard_force`
+    /// the arm's guarded move: it stops once the objects push the hand back with the arm's
+    /// `guard_force`
     Guarded,
 }
 
 impl Word for Approach {
-    const ALL: &'static [Approach] = &[Approach::Direct, Approach::Guarded];
+    const ALL: &'static [Approach] = &[Approach::Limited, Approach::Direct, Approach::Guarded];
     fn name(self) -> &'static str {
         match self {
+            Approach::Limited => "limited",
             Approach::Direct => "direct",
             Approach::Guarded => "guarded",
         }
@@ -291,7 +297,7 @@ impl TrialContext {
         let env = model.envelope;
         let physics_before = ws.times();
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
-        world.guarded = settings.approach == Approach::Guarded;
+        world.approach = settings.approach;
         world.explore = settings.explore;
         world.recorder = Recorder::new(spec.record);
         world.seed = spec.seed;

@@ -100,9 +100,10 @@ pub fn opo_round(
     world.hand.open(opening_for(env, plan, 1.0))?;
     world.move_tcp(above, yaw)?;
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-    // a guarded descent stops where fingers land on the pile instead of driving them into it
+    // a force-limited or guarded descent presses on fingers landing on the pile with a
+    // bounded force instead of driving them into it
     let guard = world.shared.hand.params.guard_force();
-    let approach_force = world.move_tcp_guarded(target, yaw, if world.guarded { guard } else { f32::INFINITY })?;
+    let approach_force = world.descend(target, yaw)?;
     let t1 = world.time();
     let grasp_depth = world.hand.hand().tcp_pose(world.model(), &world.state).0.z;
     let links = &world.shared.hand_bodies;

@@ -11,6 +11,7 @@ use engine::step::StageTimes;
 use engine::{BodyId, Model, ModelBuilder, Quat, Settings, State, Vec3, Workspace};
 
 use super::recorder::Recorder;
+use super::Approach;
 use crate::hands::{Grip, HandBodies, HandController, HandError, HandParams, HandStatus};
 use crate::scenes::{Layout, SceneBodies, SettledScene};
 use crate::strategies::{Explore, GraspPlan, HandEnvelope, Observation, Strategy};
@@ -152,6 +153,14 @@ pub enum Interrupt {
     OutOfTime,
 }
 
+/// how long, in all, a force-limited descent holds at the arm's push force for what it presses
+/// on to give before it grasps from where it stands [s] [assumption]. Objects that can give
+/// give at once: a first version, which waited 0.3 or 1 s at a stretch, held the Robotiq's
+/// pairs from piles alike (neighbours jammed against others do not give at all). Backing off
+/// 2 or 5 mm before closing cost the Barrett 2 of 40 single picks on 12 cubes: its fingers
+/// then meet the cube higher still.
+pub const PRESS_WAIT: f64 = 0.3;
+
 pub struct TrialWorld<'a> {
     pub shared: &'a TrialModel,
     pub state: State,
@@ -166,9 +175,8 @@ pub struct TrialWorld<'a> {
     /// wall time of the observations and of planning, which read the world without changing it
     pub observe_wall: Cell<f64>,
     pub plan_wall: Cell<f64>,
-    /// the descent to a grasp stops once the objects push the hand up with the arm's
-    /// `guard_force`; otherwise it goes to the planned depth (`approach` setting)
-    pub guarded: bool,
+    /// how the arm comes down to a grasp (`approach` setting)
+    pub approach: Approach,
     /// while `Some`, every object a hand link presses on in any step is added (sorted): what
     /// the fingers met during a close
     pub touched: Option<Vec<BodyId>>,
@@ -198,7 +206,7 @@ impl<'a> TrialWorld<'a> {
             profile: PhaseTimes::default(),
             observe_wall: Cell::new(0.0),
             plan_wall: Cell::new(0.0),
-            guarded: false,
+            approach: Approach::default(),
             touched: None,
             seed: 0,
             explore: None,
@@ -283,7 +291,54 @@ impl<'a> TrialWorld<'a> {
         Ok((start as f64, end as f64))
     }
 
-    /// A guarded descent (the arm's force-limited move): towards `position` at the arm's
+    /// Comes down to the grasp at `position` as the trial's `approach` says. Returns the most
+    /// the objects pushed the hand back up on the way [N].
+    pub fn descend(&mut self, position: Vec3, yaw: f32) -> Result<f32, Interrupt> {
+        let arm = &self.shared.hand.params;
+        match self.approach {
+            Approach::Limited => {
+                let push = arm.push_force();
+                self.move_tcp_limited(position, yaw, push, PRESS_WAIT)
+            }
+            Approach::Direct => self.move_tcp_guarded(position, yaw, f32::INFINITY),
+            Approach::Guarded => {
+                let guard = arm.guard_force();
+                self.move_tcp_guarded(position, yaw, guard)
+            }
+        }
+    }
+
+    /// A force-limited descent: towards `position` at the arm's limits, pressing on what the
+    /// hand meets with at most `limit` [N] (the vertical part of the force at the wrist). Above
+    /// it the arm holds still; once the objects give (the force falls back to `limit`) it moves
+    /// on. It ends at `position`, or where it stands once it has been held for `wait` [s] in
+    /// all. Returns the largest force met.
+    pub fn move_tcp_limited(&mut self, position: Vec3, yaw: f32, limit: f32, wait: f64) -> Result<f32, Interrupt> {
+        let rotation = Some(Quat::from_rotation_z(yaw));
+        let (_, mut end) = self.hand.move_to(position, rotation, None, self.state.time as f32)?;
+        let dt = self.model().settings().dt as f64;
+        let (mut most, mut held, mut holding) = (0.0f32, 0.0f64, false);
+        // counted in steps held, not since the first hold: a descent that starts and stops
+        // over and over still ends
+        while held < wait && (holding || self.state.time + 0.5 * dt < end as f64) {
+            self.step()?;
+            let force = self.hand_object_force().z;
+            most = most.max(force);
+            if holding {
+                held += dt;
+            }
+            if force > limit && !holding {
+                self.hand.stop_arm();
+                holding = true;
+            } else if force <= limit && holding {
+                end = self.hand.move_to(position, rotation, None, self.state.time as f32)?.1;
+                holding = false;
+            }
+        }
+        Ok(most)
+    }
+
+    /// A guarded descent (the arm's guarded move): towards `position` at the arm's
     /// limits until it arrives or the objects push the hand back up with more than `guard`
     /// [N] (the vertical part of the force at the wrist), where the arm stops at once.
     /// Returns the largest such force met (above `guard` exactly when the guard stopped it).

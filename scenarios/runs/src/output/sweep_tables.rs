@@ -114,13 +114,13 @@ table! {
         pushes: u32 [""] = r.pushes,
         /// the round returned excess objects from the target bin (APT)
         returning: bool [""] = r.returning,
-        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p held, and the hand came down on objects: a guarded descent stopped on them, or a direct one was pushed back up with more than the arm's `guard_force`), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
+        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p held, and the hand came down on objects: the descent was pushed back up with more than the arm's `guard_force`, whether it held at `push_force` (`limited`), stopped (`guarded`) or drove on (`direct`)), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
         failure: &'static str [""] = r.failure.name(),
         /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
         held: Vec<u32> [""] = r.held.clone(),
         /// the TCP's height when the approach ended (compare the planned `z`)
         grasp_depth: f64 ["m"] = r.grasp_depth,
-        /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach)
+        /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach; with the default `limited` approach the arm holds once it passes the arm's `push_force`, so above it only for the step of impact)
         approach_force: f64 ["N"] = r.approach_force,
         /// the grasp as the strategy planned it, before the `explore` setting perturbed it: TCP world x (equal to `x` without exploration)
         plan_x: f64 ["m"] = r.plan_x,
