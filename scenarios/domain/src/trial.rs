@@ -192,9 +192,10 @@ impl fmt::Display for TrialStatus {
 pub enum RoundFailure {
     /// exactly p held after the hold
     None,
-    /// fewer than p held, and the hand came down on the objects: they pushed it back up with
-    /// more than the arm's `guard_force` in the descent, whichever the `approach` (the default
-    /// force-limited one then holds at `push_force`, a guarded one stops, a direct one drives on)
+    /// fewer than p held, and the hand came down on the objects: they stopped the descent above
+    /// the grasp depth (the default force-limited one, held at the arm's `push_force`, or a
+    /// guarded one at its `guard_force`), or pushed a direct one back up with more than the
+    /// `guard_force`
     ApproachBlocked,
     /// the fingers closed without pressing on any object
     ClosedOnNothing,

@@ -342,7 +342,8 @@ fn an_impossible_hand_command_is_a_hand_error_that_counts_as_a_failure() {
 /// The descent to a grasp, each `approach`: a direct one reaches the planned depth however
 /// hard the pile pushes back; a force-limited one (the default) and a guarded one reach it or
 /// end above it, and end above it only where the objects pushed the hand back up with more
-/// than the arm's push force (force-limited) or guard force (guarded). Robotiq pairs from the
+/// than the arm's push force (force-limited) or guard force (guarded), and a round of theirs
+/// that missed failed in the approach exactly when it ended above. Robotiq pairs from the
 /// default 30-cube piles, where fingers do land on cubes: the direct descents there meet far
 /// more than the arm's push force (up to 1,400 N in these trials when written).
 #[test]
@@ -360,15 +361,21 @@ fn a_bounded_descent_ends_above_the_grasp_only_where_the_pile_pushes_back() {
                 rounds += 1;
                 let short = round.grasp_depth - round.z;
                 assert!(short > -1e-3, "{approach:?}: the TCP went {:.1} mm below the planned depth", -1e3 * short);
+                let blocked = round.failure == scenarios::trial::RoundFailure::ApproachBlocked;
                 let bound = match approach {
                     Approach::Direct => {
                         assert!(short < 1e-3, "a direct descent ended {:.1} mm above the planned depth", 1e3 * short);
+                        assert!(!blocked || round.approach_force > guard, "approach_blocked without the hand landing: {round:?}");
                         hardest_direct = hardest_direct.max(round.approach_force);
                         continue;
                     }
                     Approach::Limited => push,
                     Approach::Guarded => guard,
                 };
+                // a bounded descent's round failed in the approach exactly when it missed and
+                // the objects had stopped the hand short
+                let missed = round.q < round.p;
+                assert_eq!(blocked, missed && short > 1e-3, "{approach:?}, {:.1} mm short: {round:?}", 1e3 * short);
                 if short > 1e-3 {
                     short_of[k] += 1;
                     assert!(
@@ -377,9 +384,6 @@ fn a_bounded_descent_ends_above_the_grasp_only_where_the_pile_pushes_back() {
                         1e3 * short,
                         round.approach_force
                     );
-                }
-                if round.failure == scenarios::trial::RoundFailure::ApproachBlocked {
-                    assert!(round.approach_force > guard, "approach_blocked without the hand landing: {round:?}");
                 }
             }
         }

@@ -6,9 +6,9 @@
 //! trial's counting rule), and whether the hand came down on the objects in the descent.
 //!
 //! The first stage that falls short names the failure: a round whose hand came down on the
-//! objects failed in the approach (the fingers then close from on top of what they landed
-//! on, or, driven on by a direct descent, press on whatever they crushed, which says nothing
-//! of a grasp); one that gripped fewer than p at the end of the
+//! objects failed in the approach (the fingers then close from on top of what stopped them,
+//! or, driven on by a direct descent, press on whatever they crushed, which says nothing of a
+//! grasp); one that gripped fewer than p at the end of the
 //! close failed in the close (closed on nothing, squeezed objects out, or reached too few);
 //! one that gripped enough lost them in the lift or the hold.
 
@@ -19,8 +19,9 @@ use crate::trial::RoundFailure;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RoundStages {
     pub p: u32,
-    /// the hand came down on the objects: they pushed it back up with more than the arm's
-    /// guard force in the descent, whichever the approach
+    /// the hand came down on the objects: they stopped the descent above the grasp depth
+    /// (force-limited or guarded), or pushed a direct one back up with more than the arm's
+    /// guard force
     pub landed: bool,
     pub at_contact: Vec<u32>,
     pub at_close: Vec<u32>,

@@ -9,6 +9,7 @@ use engine::{BodyId, Vec3};
 use super::count::{held, touching_hand, Counting};
 use super::failure::RoundStages;
 use super::world::{Interrupt, Phase, TrialWorld};
+use super::Approach;
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
 use crate::strategies::{GraspPlan, HandEnvelope, OpensBy, Push, Pushes, DRAG_AFTER};
@@ -26,6 +27,10 @@ const CLOSE_TIMEOUT: f64 = 4.0;
 const OPEN_TIMEOUT: f64 = 3.0;
 /// a re-grasp opens to this share of the plan's opening, so loose extras fall away
 const REGRASP_OPENING: f32 = 0.8;
+/// how far above the planned depth a descent that ended there was stopped by the objects [m]:
+/// well above the arm's path error, well below a finger landing on a neighbour (17-19 mm over
+/// 35 mm cubes)
+const STOPPED_SHORT: f32 = 0.001;
 /// how fast a push moves: slow enough that the pushed object slides without tumbling [m/s]
 /// [assumption]
 const PUSH_SPEED: f32 = 0.05;
@@ -148,8 +153,12 @@ pub fn opo_round(
     world.phase = Phase::Hold;
     world.run_until(t3 + HOLD)?;
     let in_hand = held(world.model(), &world.state, world.objects(), links, rim, counting);
-    // landed: stopped by the guard, or, going straight down, pushed back as hard as the guard
-    let landed = approach_force > guard;
+    // landed: the objects stopped the hand above the grasp depth; going straight down, which
+    // nothing stops, pushed back as hard as the guard
+    let landed = match world.approach {
+        Approach::Direct => approach_force > guard,
+        Approach::Limited | Approach::Guarded => grasp_depth > target.z + STOPPED_SHORT,
+    };
     let stages = RoundStages { p, landed, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
 
     let aperture = |plan: &GraspPlan| match env.opens_by {
