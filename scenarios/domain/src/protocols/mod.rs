@@ -177,8 +177,8 @@ pub enum Approach {
     /// they give, and grasps where it stands once they have not given for `PRESS_WAIT`
     #[default]
     Limited,
-    /// to the planned depth, whatever it meets and however hard (a kinematic arm, as in the
-    /// published CoppeliaSim baselines)
+    /// to the planned depth, whatever it meets and however hard (an arm that follows its path
+    /// exactly, as a simulator's position-driven arm does)
     Direct,
     /// the arm's guarded move: it stops once the objects push the hand back with the arm's
     /// `guard_force`
