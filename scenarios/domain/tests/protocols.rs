@@ -403,7 +403,7 @@ fn a_bounded_descent_ends_above_the_grasp_only_where_the_pile_pushes_back() {
 #[test]
 fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
     use scenarios::hands::Opening;
-    use scenarios::protocols::{TrialModel, TrialWorld, PRESS_WAIT};
+    use scenarios::protocols::{TrialModel, TrialWorld};
     let ctx = TrialContext::new();
     let hand = scenarios::hands::HandParams::builtin("robotiq_2f85").unwrap();
     let reach = scenarios::strategies::envelope(&hand).reach_below;
@@ -413,9 +413,10 @@ fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
     let scene = ctx.scene(&s, &settings).unwrap();
     let model = TrialModel::build(&scene, &hand).unwrap();
     let mut ends = Vec::new();
-    for limited in [true, false] {
+    for approach in [Approach::Limited, Approach::Direct] {
         let mut ws = Workspace::new();
         let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
+        world.approach = approach;
         let cube = world.objects()[0];
         let start = world.state.body_position(world.model(), cube);
         let top = start.z + 0.0175;
@@ -423,11 +424,9 @@ fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
         world.hand.open(Opening::Aperture(0.02)).unwrap();
         world.move_tcp(target + engine::Vec3::new(0.0, 0.0, 0.05), 0.0).unwrap();
         world.until_grip(3.0, |g| g != scenarios::hands::Grip::Opening).unwrap();
-        let push = hand.push_force();
-        let most = if limited { world.move_tcp_limited(target, 0.0, push, PRESS_WAIT) } else { world.move_tcp_guarded(target, 0.0, f32::INFINITY) }.unwrap();
-        let tcp = world.hand.hand().tcp_pose(world.model(), &world.state).0;
+        let descent = world.descend(target, 0.0).unwrap();
         let moved = (world.state.body_position(world.model(), cube) - start).length();
-        ends.push((tcp.z - target.z, moved, most));
+        ends.push((descent.depth - target.z, moved, descent.force));
     }
     let [(short, moved, most), (direct_short, direct_moved, direct_most)] = ends[..] else { unreachable!() };
     assert!(

@@ -15,7 +15,7 @@ mod world;
 
 pub use count::{held, Counting};
 pub use round::{opening_for, opo_round, transfer, Relook, HOLD};
-pub use world::{home_pose, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld, PRESS_WAIT};
+pub use world::{home_pose, Descent, Interrupt, Phase, PhaseTimes, TrialModel, TrialWorld};
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};

@@ -9,7 +9,6 @@ use engine::{BodyId, Vec3};
 use super::count::{held, touching_hand, Counting};
 use super::failure::RoundStages;
 use super::world::{Interrupt, Phase, TrialWorld};
-use super::Approach;
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
 use crate::strategies::{GraspPlan, HandEnvelope, OpensBy, Push, Pushes, DRAG_AFTER};
@@ -27,10 +26,6 @@ const CLOSE_TIMEOUT: f64 = 4.0;
 const OPEN_TIMEOUT: f64 = 3.0;
 /// a re-grasp opens to this share of the plan's opening, so loose extras fall away
 const REGRASP_OPENING: f32 = 0.8;
-/// how far above the planned depth a descent that ended there was stopped by the objects [m]:
-/// well above the arm's path error, well below a finger landing on a neighbour (17-19 mm over
-/// 35 mm cubes)
-const STOPPED_SHORT: f32 = 0.001;
 /// how fast a push moves: slow enough that the pushed object slides without tumbling [m/s]
 /// [assumption]
 const PUSH_SPEED: f32 = 0.05;
@@ -107,10 +102,8 @@ pub fn opo_round(
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
     // a force-limited or guarded descent presses on fingers landing on the pile with a
     // bounded force instead of driving them into it
-    let guard = world.shared.hand.params.guard_force();
-    let approach_force = world.descend(target, yaw)?;
+    let descent = world.descend(target, yaw)?;
     let t1 = world.time();
-    let grasp_depth = world.hand.hand().tcp_pose(world.model(), &world.state).0.z;
     let links = &world.shared.hand_bodies;
     let gripped = |world: &TrialWorld| world.object_indices(&touching_hand(&world.state, world.objects(), links));
 
@@ -153,13 +146,7 @@ pub fn opo_round(
     world.phase = Phase::Hold;
     world.run_until(t3 + HOLD)?;
     let in_hand = held(world.model(), &world.state, world.objects(), links, rim, counting);
-    // landed: the objects stopped the hand above the grasp depth; going straight down, which
-    // nothing stops, pushed back as hard as the guard
-    let landed = match world.approach {
-        Approach::Direct => approach_force > guard,
-        Approach::Limited | Approach::Guarded => grasp_depth > target.z + STOPPED_SHORT,
-    };
-    let stages = RoundStages { p, landed, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
+    let stages = RoundStages { p, landed: descent.landed, at_contact, at_close, after_lift, after_hold: world.object_indices(&in_hand) };
 
     let aperture = |plan: &GraspPlan| match env.opens_by {
         OpensBy::Synergies => plan.preshape,
@@ -184,8 +171,8 @@ pub fn opo_round(
         pushes: planned.pushes.len() as u32,
         returning: false,
         failure: stages.failure(),
-        grasp_depth: grasp_depth as f64,
-        approach_force: approach_force as f64,
+        grasp_depth: descent.depth as f64,
+        approach_force: descent.force as f64,
         held: stages.after_hold,
         plan_x: unperturbed.position.x as f64,
         plan_y: unperturbed.position.y as f64,

@@ -159,7 +159,23 @@ pub enum Interrupt {
 /// pairs from piles alike (neighbours jammed against others do not give at all). Backing off
 /// 2 or 5 mm before closing cost the Barrett 2 of 40 single picks on 12 cubes: its fingers
 /// then meet the cube higher still.
-pub const PRESS_WAIT: f64 = 0.3;
+const PRESS_WAIT: f64 = 0.3;
+/// how far above the planned depth a descent that ended there was stopped by the objects [m]:
+/// well above the arm's path error, well below a finger landing on a neighbour (17-19 mm over
+/// 35 mm cubes)
+const STOPPED_SHORT: f32 = 0.001;
+
+/// How a descent to a grasp ended (`TrialWorld::descend`).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Descent {
+    /// the most the objects pushed the hand back up on the way [N]
+    pub force: f32,
+    /// the TCP's height where it ended [m]
+    pub depth: f32,
+    /// the hand came down on the objects: they stopped it above the grasp depth (force-limited
+    /// or guarded), or pushed a direct one back up with more than the arm's guard force
+    pub landed: bool,
+}
 
 pub struct TrialWorld<'a> {
     pub shared: &'a TrialModel,
@@ -291,21 +307,23 @@ impl<'a> TrialWorld<'a> {
         Ok((start as f64, end as f64))
     }
 
-    /// Comes down to the grasp at `position` as the trial's `approach` says. Returns the most
-    /// the objects pushed the hand back up on the way [N].
-    pub fn descend(&mut self, position: Vec3, yaw: f32) -> Result<f32, Interrupt> {
+    /// Comes down to the grasp at `position` as the trial's `approach` says, and says how it
+    /// ended.
+    pub fn descend(&mut self, position: Vec3, yaw: f32) -> Result<Descent, Interrupt> {
         let arm = &self.shared.hand.params;
-        match self.approach {
-            Approach::Limited => {
-                let push = arm.push_force();
-                self.move_tcp_limited(position, yaw, push, PRESS_WAIT)
-            }
-            Approach::Direct => self.move_tcp_guarded(position, yaw, f32::INFINITY),
-            Approach::Guarded => {
-                let guard = arm.guard_force();
-                self.move_tcp_guarded(position, yaw, guard)
-            }
-        }
+        let (guard, push) = (arm.guard_force(), arm.push_force());
+        let force = match self.approach {
+            Approach::Limited => self.move_tcp_limited(position, yaw, push, PRESS_WAIT)?,
+            Approach::Direct => self.move_tcp_guarded(position, yaw, f32::INFINITY)?,
+            Approach::Guarded => self.move_tcp_guarded(position, yaw, guard)?,
+        };
+        let depth = self.hand.hand().tcp_pose(self.model(), &self.state).0.z;
+        let landed = match self.approach {
+            // going straight down, which nothing stops: pushed back as hard as the guard
+            Approach::Direct => force > guard,
+            Approach::Limited | Approach::Guarded => depth > position.z + STOPPED_SHORT,
+        };
+        Ok(Descent { force, depth, landed })
     }
 
     /// A force-limited descent: towards `position` at the arm's limits, pressing on what the
