@@ -1,7 +1,7 @@
 //! Contact geometry of one pair of shapes: the shape x shape dispatch.
 //!
 //! Fast paths we own for the pairs a pile is made of (sphere-sphere, sphere-box, and a
-//! half-space against a sphere, box, capsule or ellipsoid); the ellipsoid against anything by
+//! half-space against a sphere, box, capsule, cylinder, cone or ellipsoid); the ellipsoid against anything by
 //! GJK/EPA on its support map, the normal refined against other shapes than ellipsoids (one
 //! point: a smooth surface touches at one point); everything
 //! else through parry3d's manifold generators, which clip polygonal features so flat faces
@@ -82,7 +82,7 @@ pub fn collide(a: Placed, b: Placed, prediction: f32, scratch: &mut PairScratch,
     use ShapeKind::*;
     // order the pair so each fast path sees its shapes in one order, then flip back
     let flip = match (a.shape.kind, b.shape.kind) {
-        (Box, Sphere) | (Sphere | Box | Capsule | Ellipsoid, HalfSpace) => true,
+        (Box, Sphere) | (Sphere | Box | Capsule | Cylinder | Cone | Ellipsoid, HalfSpace) => true,
         (HalfSpace | Ellipsoid, _) => false,
         (_, Ellipsoid) => true,
         _ => false,
@@ -94,6 +94,8 @@ pub fn collide(a: Placed, b: Placed, prediction: f32, scratch: &mut PairScratch,
         (HalfSpace, Sphere) => halfspace_sphere(a, b, prediction, out),
         (HalfSpace, Box) => halfspace_box(a, b, prediction, out),
         (HalfSpace, Capsule) => halfspace_capsule(a, b, prediction, out),
+        (HalfSpace, Cylinder) => halfspace_round_cap(a, b, prediction, Caps::Two, out),
+        (HalfSpace, Cone) => halfspace_round_cap(a, b, prediction, Caps::BaseAndApex, out),
         (HalfSpace, Ellipsoid) => halfspace_ellipsoid(a, b, prediction, out),
         (Ellipsoid, _) => ellipsoid_convex(a, b, prediction, out),
         _ => with_parry(a, b, prediction, scratch, out),
@@ -205,6 +207,60 @@ fn halfspace_capsule(a: Placed, b: Placed, prediction: f32, out: &mut RawContact
     }
 }
 
+/// The ends of a shape with a round cap: a cylinder has a rim at either end, a cone a rim at
+/// its base (local z = -half height) and its apex at +half height.
+#[derive(Copy, Clone, PartialEq)]
+enum Caps {
+    Two,
+    BaseAndApex,
+}
+
+/// Below this length of the plane normal's part across the axis (in the shape frame) a cap
+/// counts as lying flat and its rim points are taken at fixed directions [sine of the tilt].
+const FLAT_CAP: f32 = 0.005;
+
+/// A half-space against a cylinder or cone, exactly: the deepest point of a round cap is on
+/// its rim, straight down the cap's slope (`down`). Each rim contributes that point and three
+/// more a quarter turn apart, so a cylinder lying on its side touches at the two ends of its
+/// lowest line (a symmetric line contact) and a cap resting flat on four points of its rim.
+/// A cap within `FLAT_CAP` of flat takes those four at the shape frame's fixed x and y
+/// instead of turning them with `down`, whose direction is noise there, so a standing cylinder
+/// keeps the same points (and their warm-started impulses) from step to step; the depth is
+/// then short of the exact one by at most r FLAT_CAP (1 - cos 45 deg), 0.02 mm for r = 15 mm.
+fn halfspace_round_cap(a: Placed, b: Placed, prediction: f32, caps: Caps, out: &mut RawContact) {
+    let (n, offset) = plane(&a);
+    let (r, hh) = (b.shape.local_half_extents.x, b.shape.local_half_extents.z);
+    let n_local = b.rotation.inverse() * n;
+    let across = Vec3::new(n_local.x, n_local.y, 0.0);
+    let tilt = across.length();
+    // the direction across the axis to a rim's point farthest down the plane's normal
+    let down = if tilt > 0.0 { -across / tilt } else { Vec3::X };
+    out.normal = n;
+    let mut push = |local: Vec3, id: u64| {
+        let on_b = b.position + b.rotation * local;
+        let separation = n.dot(on_b) - offset;
+        if separation <= prediction {
+            out.push(on_b - separation * n, on_b, separation, id);
+        }
+    };
+    let rims: &[f32] = match caps {
+        Caps::Two => &[-hh, hh],
+        Caps::BaseAndApex => &[-hh],
+    };
+    for (cap, &z) in rims.iter().enumerate() {
+        let centre = Vec3::new(0.0, 0.0, z);
+        let quarters = if tilt < FLAT_CAP { [Vec3::X, Vec3::Y, -Vec3::X, -Vec3::Y] } else { [down, Vec3::Z.cross(down), -down, -Vec3::Z.cross(down)] };
+        // ids 0-3 turn with `down`, 4-7 are the fixed ones
+        let first = if tilt < FLAT_CAP { 4 } else { 0 };
+        for (k, dir) in quarters.into_iter().enumerate() {
+            push(centre + r * dir, 8 * cap as u64 + first + k as u64);
+        }
+    }
+    if caps == Caps::BaseAndApex {
+        push(Vec3::new(0.0, 0.0, hh), 16);
+    }
+}
+
 fn halfspace_ellipsoid(a: Placed, b: Placed, prediction: f32, out: &mut RawContact) {
     let (n, offset) = plane(&a);
     let on_b = ellipsoid_support(&b, -n);
@@ -313,5 +369,116 @@ fn with_parry(a: Placed, b: Placed, prediction: f32, scratch: &mut PairScratch, 
             let id = ((p.fid1.0 as u64) << 32) | p.fid2.0 as u64;
             out.push(pose_a * p.local_p1, pose_b * p.local_p2, p.dist, id);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ShapeDef;
+
+    fn halfspace() -> Shape {
+        Shape::new(&ShapeDef::HalfSpace).unwrap()
+    }
+
+    /// Turns spread over the sphere of axes, from a fixed sequence.
+    fn turns(count: usize) -> impl Iterator<Item = Quat> {
+        (0..count).map(|k| {
+            let t = k as f32 + 0.5;
+            let axis = Vec3::new((t * 0.7548777).fract() - 0.5, (t * 0.5698403).fract() - 0.5, (t * 0.3176).fract() - 0.5).normalize();
+            Quat::from_axis_angle(axis, 6.2831855 * (t * 0.618034).fract())
+        })
+    }
+
+    fn on_ground(shape: &Shape, position: Vec3, rotation: Quat) -> RawContact {
+        let ground = halfspace();
+        let mut out = RawContact::default();
+        let (a, b) = (Placed { shape: &ground, position: Vec3::ZERO, rotation: Quat::IDENTITY }, Placed { shape, position, rotation });
+        collide(a, b, 0.01, &mut PairScratch::default(), &mut out);
+        out
+    }
+
+    /// parry's exact signed distance between the ground and the shape
+    fn parry_distance(shape: &Shape, position: Vec3, rotation: Quat) -> f32 {
+        let ground = halfspace();
+        let pose_a = ground.parry_pose(Vec3::ZERO, Quat::IDENTITY);
+        let pose_b = shape.parry_pose(position, rotation);
+        let c = parry3d::query::contact(&pose_a, ground.parry.as_deref().unwrap(), &pose_b, shape.parry.as_deref().unwrap(), 1.0).unwrap().unwrap();
+        c.dist
+    }
+
+    #[test]
+    fn cylinders_and_cones_on_the_ground_are_as_deep_as_parry_finds_them() {
+        for def in [ShapeDef::Cylinder { radius: 0.015, half_height: 0.03 }, ShapeDef::Cone { radius: 0.0175, half_height: 0.0175 }] {
+            let shape = Shape::new(&def).unwrap();
+            for (k, rotation) in turns(400).enumerate() {
+                let position = Vec3::new(0.01, -0.02, 0.008 + 0.0001 * (k % 7) as f32);
+                let expected = parry_distance(&shape, position, rotation);
+                let out = on_ground(&shape, position, rotation);
+                let deepest = out.points[..out.count].iter().map(|p| p.separation).fold(f32::INFINITY, f32::min);
+                assert!(out.count > 0 && out.normal == Vec3::Z, "{def:?} turned {rotation:?}: no contact");
+                // a cap lying flat gives its rim's fixed quarters, not its deepest point
+                let tilt = (1.0 - (rotation * Vec3::Z).z.powi(2)).max(0.0).sqrt();
+                let tolerance = if tilt < FLAT_CAP { 0.3 * shape.local_half_extents.x * FLAT_CAP } else { 2e-6 };
+                assert!((deepest - expected).abs() < tolerance, "{def:?} turned {rotation:?}: deepest {deepest}, parry {expected}");
+                for p in &out.points[..out.count] {
+                    assert!((p.on_b.z - p.separation).abs() < 1e-6 && p.on_a.z.abs() < 1e-6, "{p:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_lying_cylinder_touches_at_the_two_ends_of_its_lowest_line() {
+        let shape = Shape::new(&ShapeDef::Cylinder { radius: 0.015, half_height: 0.03 }).unwrap();
+        for yaw in [0.0f32, 0.3, 1.2, 2.5] {
+            let rotation = Quat::from_rotation_z(yaw) * Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+            let centre = Vec3::new(0.02, 0.01, 0.015 - 0.0002);
+            let out = on_ground(&shape, centre, rotation);
+            assert_eq!(out.count, 2, "yaw {yaw}: {:?}", &out.points[..out.count]);
+            let (p, q) = (out.points[0], out.points[1]);
+            assert!((p.separation + 0.0002).abs() < 1e-6 && (q.separation + 0.0002).abs() < 1e-6, "{p:?} {q:?}");
+            // symmetric about the centre, 60 mm apart along the axis
+            let mid = 0.5 * (p.on_b + q.on_b);
+            assert!((mid - (centre - Vec3::Z * 0.015)).length() < 1e-6, "{mid}");
+            assert!(((p.on_b - q.on_b).length() - 0.06).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn a_standing_cylinder_and_a_cone_on_its_base_rest_on_four_points_of_the_rim() {
+        for (def, below) in [(ShapeDef::Cylinder { radius: 0.015, half_height: 0.03 }, 0.03), (ShapeDef::Cone { radius: 0.0175, half_height: 0.0175 }, 0.0175)]
+        {
+            let shape = Shape::new(&def).unwrap();
+            // nearly upright: the points stay where they were
+            for tilt in [0.0f32, 0.001, -0.002] {
+                let (position, rotation) = (Vec3::new(0.0, 0.0, below - 0.0001), Quat::from_rotation_x(tilt));
+                let out = on_ground(&shape, position, rotation);
+                assert_eq!(out.count, 4, "{def:?} tilted {tilt}");
+                let ids: Vec<u64> = out.points[..4].iter().map(|p| p.id).collect();
+                assert_eq!(ids, [4, 5, 6, 7], "{def:?} tilted {tilt}");
+                for p in &out.points[..4] {
+                    let local = rotation.inverse() * (p.on_b - position);
+                    assert!((local.truncate().length() - shape.local_half_extents.x).abs() < 1e-6 && (local.z + below).abs() < 1e-6, "{p:?}");
+                    assert!((p.separation + 0.0001).abs() < 0.0176 * tilt.abs() + 1e-6, "{p:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_cone_on_its_side_touches_along_its_slant_from_apex_to_rim() {
+        let (r, hh) = (0.0175f32, 0.0175f32);
+        let shape = Shape::new(&ShapeDef::Cone { radius: r, half_height: hh }).unwrap();
+        // the axis tilted so the slant line from the apex to the base's rim lies flat
+        let lean = (r / (2.0 * hh)).atan();
+        let rotation = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2 + lean);
+        let out = on_ground(&shape, Vec3::ZERO, rotation);
+        let apex = rotation * Vec3::new(0.0, 0.0, hh);
+        let rim = out.points[..out.count].iter().find(|p| p.id == 0).expect("the base's lowest rim point");
+        let tip = out.points[..out.count].iter().find(|p| p.id == 16).expect("the apex");
+        assert!((rim.separation - tip.separation).abs() < 1e-6, "{rim:?} {tip:?}");
+        assert!((tip.on_b - apex).length() < 1e-6);
+        assert!(((rim.on_b - tip.on_b).length() - (r * r + 4.0 * hh * hh).sqrt()).abs() < 1e-6);
     }
 }
