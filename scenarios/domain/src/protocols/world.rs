@@ -348,7 +348,9 @@ impl<'a> TrialWorld<'a> {
             if force > limit && !holding {
                 self.hand.stop_arm();
                 holding = true;
-            } else if force <= limit && holding {
+            } else if force <= limit && holding && held < wait {
+                // once the wait is spent the arm stays where it stopped and the hand closes
+                // there (it moved on before, unbounded, through the close)
                 end = self.hand.move_to(position, rotation, None, self.state.time as f32)?.1;
                 holding = false;
             }
