@@ -227,6 +227,8 @@ const FLAT_CAP: f32 = 0.005;
 /// instead of turning them with `down`, whose direction is noise there, so a standing cylinder
 /// keeps the same points (and their warm-started impulses) from step to step; the depth is
 /// then short of the exact one by at most r FLAT_CAP (1 - cos 45 deg), 0.02 mm for r = 15 mm.
+/// Elsewhere these are the points parry3d's manifold generator finds, to within rounding, at
+/// a fraction of its cost: the ground is every pile's most common partner.
 fn halfspace_round_cap(a: Placed, b: Placed, prediction: f32, caps: Caps, out: &mut RawContact) {
     let (n, offset) = plane(&a);
     let (r, hh) = (b.shape.local_half_extents.x, b.shape.local_half_extents.z);
