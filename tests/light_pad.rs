@@ -2,29 +2,31 @@
 //! itself fixed to a kinematic base, squeezes a 35 mm cube against a wall with 100 N. This is
 //! a fingertip on a hand: grams of link against tens of newtons.
 //!
-//! Not met yet, so ignored (run it with `cargo test --release --test light_pad -- --ignored`).
-//! The joint holds (0.03 mm off its slide), but a contact's softness scales with the pair's
-//! effective mass, so it settles at an overlap of about F / (m_eff w^2) (w: `contact_hertz`):
-//! 0.47 mm with a 1 kg pad, 0.86 mm with 100 g, and the 10 g pad (8 g against the cube) sinks
-//! through the cube to the wall. More sub-steps do not change it (4 to 32: the same overlaps;
-//! the 10 g pad still goes through). A floor on a pair's stiffness in N/m does pass it, but not
-//! as a global rule: 5e5 N/m (the hertz a pair needs for it, up to 2000 Hz) held the pad to
-//! 0.34 mm and still for both carriages, and shook a stack of ten 35 mm cubes by 1.07 mm and
-//! kept a settled pile of 100 awake (`tests/physics_piles.rs`: their pairs went from 300 to about
-//! 770 Hz); 2.5e5 N/m left 0.63 mm. What remains: a stiffer contact for the hands' links
-//! alone (they are driven by motors, not loaded by gravity), or the hand's joints and
-//! contacts solved together.
+//! By default a contact's softness scales with the pair's effective mass, so it settles at an
+//! overlap of about F / (m_eff w^2) (w: `contact_hertz`): 0.47 mm with a 1 kg pad, 0.86 mm
+//! with 100 g, and the 10 g pad (8 g against the cube) sank through the cube to the wall; more
+//! sub-steps did not change it (4 to 32: the same overlaps). A floor on the stiffness of every
+//! contact held the pad but shook stacks and kept piles awake (`tests/physics_piles.rs`: 5e5
+//! N/m shook a stack of ten 35 mm cubes by 1.07 mm). So the stiffness belongs to the pad's
+//! material (`MaterialDef::stiffness`), as a rubber pad's is its own: the pad's contacts alone
+//! are that stiff, and the cube against the wall keeps the default softness.
+//!
+//! Run with one pad material without a stiffness, the test fails as described; the pad's
+//! `PAD_STIFFNESS` is a rubber pad's order of magnitude (E A / t = 5 MPa x 20 x 20 mm / 4 mm,
+//! 5e5 N/m [assumption: E and t]).
 
 mod common;
 
 use common::*;
-use mogbench::engine::{BodyDef, BodyKind, Frame, JointDef, JointKind, MassDef, MotorCommand, Quat, ShapeDef, Vec3};
+use mogbench::engine::{BodyDef, BodyKind, Frame, JointDef, JointKind, MassDef, MaterialDef, MotorCommand, Quat, ShapeDef, Vec3};
 
 const PRESS: f32 = 100.0;
 /// the wall's face [m]
 const WALL_FACE: f32 = 0.095;
 const HALF_CUBE: f32 = 0.0175;
 const HALF_PAD: f32 = 0.0025;
+/// the pad material's contact stiffness [N/m]
+const PAD_STIFFNESS: f32 = 5e5;
 
 struct Pressed {
     /// the pad's largest offset off its slide axis [m]
@@ -41,6 +43,7 @@ struct Pressed {
 fn press(pad_mass: f32, carriage_mass: f32, seconds: f32) -> Pressed {
     let mut b = builder(false);
     let m = material(&mut b, "m", 0.6, 0.0);
+    let rubber = b.add_material(MaterialDef { name: "pad".into(), friction: 0.6, restitution: 0.0, rolling: 0.0, stiffness: PAD_STIFFNESS });
     ground(&mut b, m);
     let wall = b.add_body(
         BodyDef::new("wall", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.1, 0.1) })
@@ -60,7 +63,7 @@ fn press(pad_mass: f32, carriage_mass: f32, seconds: f32) -> Pressed {
     let pad_at = Vec3::new(WALL_FACE - 2.0 * HALF_CUBE - 0.005 - HALF_PAD, 0.0, z);
     let pad = b.add_body(
         BodyDef::new("pad", BodyKind::Dynamic, ShapeDef::Box { half_extents: Vec3::new(HALF_PAD, 0.01, 0.01) })
-            .with_material(m)
+            .with_material(rubber)
             .with_mass(MassDef::Mass(pad_mass))
             .at(pad_at, Quat::IDENTITY),
     );
@@ -91,7 +94,6 @@ fn press(pad_mass: f32, carriage_mass: f32, seconds: f32) -> Pressed {
 }
 
 #[test]
-#[ignore = "issue 15: a light body's contact is too soft (see the file's doc)"]
 fn a_ten_gram_pad_presses_a_cube_against_a_wall_with_100_n_and_holds_still() {
     for carriage_mass in [1.0, 10.0] {
         let r = press(0.01, carriage_mass, 5.0);

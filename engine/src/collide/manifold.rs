@@ -43,6 +43,8 @@ pub struct Manifold {
     pub restitution: f32,
     /// combined rolling resistance of the pair [m]
     pub rolling: f32,
+    /// combined contact stiffness of the pair [N/m] (zero: the solver's default)
+    pub stiffness: f32,
     /// accumulated rolling-resistance angular impulse of the last step, world frame [N m s]
     pub rolling_impulse: Vec3,
     pub point_count: u8,

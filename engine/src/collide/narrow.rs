@@ -107,6 +107,7 @@ impl NarrowPhase {
             friction: material.friction,
             restitution: material.restitution,
             rolling: material.rolling,
+            stiffness: material.stiffness,
             rolling_impulse: Vec3::ZERO,
             point_count: chosen.len() as u8,
             point: [ContactPoint::default(); MAX_MANIFOLD_POINTS],

@@ -58,6 +58,11 @@ pub struct MaterialDef {
     /// force, by which the contact patch resists the pair rolling on each other (zero: point
     /// contacts that roll freely); see `solver::rolling`
     pub rolling: f32,
+    /// contact stiffness [N/m]: a contact of this surface is at least this stiff at each of its
+    /// points, whatever the masses of the pair (zero: the solver's default softness, which
+    /// scales with the pair's mass; see `solver::contact::ContactStep::softness`). A light
+    /// link pressing hard (a fingertip of a few grams under tens of newtons) needs it.
+    pub stiffness: f32,
 }
 
 pub type MaterialId = u32;
@@ -138,6 +143,8 @@ pub struct PairMaterial {
     pub restitution: f32,
     /// rolling resistance [m]
     pub rolling: f32,
+    /// contact stiffness [N/m] (zero: the solver's default)
+    pub stiffness: f32,
 }
 
 /// A built world description, shared read-only by every state of it: its fields are the
@@ -260,14 +267,25 @@ impl Model {
 
     /// Friction is the geometric mean of the two (a slippery surface stays slippery against
     /// anything, as in Box2D); restitution the larger of the two (a bouncy ball bounces on
-    /// clay); rolling resistance the larger of the two (the softer surface sets the patch). An explicit pair from `ModelBuilder::set_material_pair` wins over both.
+    /// clay); rolling resistance the larger of the two (the softer surface sets the patch);
+    /// stiffness that of the two surfaces in series where both set one, else the one set. An
+    /// explicit pair from `ModelBuilder::set_material_pair` wins over both.
     pub fn combine_materials(&self, a: MaterialId, b: MaterialId) -> PairMaterial {
         let key = (a.min(b), a.max(b));
         if let Ok(i) = self.material_pairs.binary_search_by(|p| (p.0, p.1).cmp(&key)) {
             return self.material_pairs[i].2;
         }
         let (ma, mb) = (&self.materials[a as usize], &self.materials[b as usize]);
-        PairMaterial { friction: (ma.friction * mb.friction).sqrt(), restitution: ma.restitution.max(mb.restitution), rolling: ma.rolling.max(mb.rolling) }
+        let stiffness = match (ma.stiffness, mb.stiffness) {
+            (ka, kb) if ka > 0.0 && kb > 0.0 => ka * kb / (ka + kb),
+            (ka, kb) => ka.max(kb),
+        };
+        PairMaterial {
+            friction: (ma.friction * mb.friction).sqrt(),
+            restitution: ma.restitution.max(mb.restitution),
+            rolling: ma.rolling.max(mb.rolling),
+            stiffness,
+        }
     }
 }
 
@@ -331,7 +349,7 @@ impl ModelBuilder {
     pub fn build(mut self) -> Result<Model, ModelError> {
         self.settings.validate().map_err(|e| ModelError(format!("world: {e}")))?;
         if self.materials.is_empty() {
-            self.materials.push(MaterialDef { name: "default".into(), friction: 0.5, restitution: 0.0, rolling: 0.0 });
+            self.materials.push(MaterialDef { name: "default".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
         }
         for m in &self.materials {
             if !(m.friction.is_finite() && m.friction >= 0.0) {
@@ -342,6 +360,9 @@ impl ModelBuilder {
             }
             if !(m.rolling.is_finite() && m.rolling >= 0.0) {
                 return Err(ModelError(format!("material '{}': rolling must be zero or positive [m], got {}", m.name, m.rolling)));
+            }
+            if !(m.stiffness.is_finite() && m.stiffness >= 0.0) {
+                return Err(ModelError(format!("material '{}': stiffness must be zero or positive [N/m], got {}", m.name, m.stiffness)));
             }
         }
         for &(a, b, pair) in &self.material_pairs {
@@ -357,6 +378,9 @@ impl ModelBuilder {
             }
             if !(pair.rolling.is_finite() && pair.rolling >= 0.0) {
                 return Err(ModelError(format!("material pair '{na}'/'{nb}': rolling must be zero or positive [m], got {}", pair.rolling)));
+            }
+            if !(pair.stiffness.is_finite() && pair.stiffness >= 0.0) {
+                return Err(ModelError(format!("material pair '{na}'/'{nb}': stiffness must be zero or positive [N/m], got {}", pair.stiffness)));
             }
         }
         self.material_pairs.sort_by_key(|p| (p.0, p.1));

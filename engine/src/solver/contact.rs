@@ -84,6 +84,10 @@ pub struct ContactStep {
     pub inv_h: f32,
     pub soft: Softness,
     pub static_soft: Softness,
+    /// the two softnesses' frequencies [Hz] and their damping ratio
+    hertz: f32,
+    static_hertz: f32,
+    damping_ratio: f32,
     pub push_max_velocity: f32,
     pub allowed_penetration: f32,
     pub restitution_threshold: f32,
@@ -96,14 +100,43 @@ impl ContactStep {
         // a spring stiffer than a quarter of the sub-step rate is no longer resolved by it
         let cap = 0.25 / h;
         let zeta = settings.contact_damping_ratio;
+        let (hertz, static_hertz) = (settings.contact_hertz.min(cap), settings.static_contact_hertz.min(cap));
         ContactStep {
             h,
             inv_h: 1.0 / h,
-            soft: Softness::new(settings.contact_hertz.min(cap), zeta, h),
-            static_soft: Softness::new(settings.static_contact_hertz.min(cap), zeta, h),
+            soft: Softness::new(hertz, zeta, h),
+            static_soft: Softness::new(static_hertz, zeta, h),
+            hertz,
+            static_hertz,
+            damping_ratio: zeta,
             push_max_velocity: settings.contact_push_max_velocity,
             allowed_penetration: settings.allowed_penetration,
             restitution_threshold: settings.restitution_threshold,
+        }
+    }
+}
+
+impl ContactStep {
+    /// The softness of a contact between bodies of inverse masses `inv_mass_a` and
+    /// `inv_mass_b` whose materials ask for `stiffness` [N/m] (zero: none). The default
+    /// softness is a spring of `contact_hertz` (`static_contact_hertz` against a fixed body) on
+    /// the pair's effective mass, so its stiffness falls with the mass: a 10 g link against a
+    /// cube settles at F / (m w^2), 3.5 mm at 100 N. A stiffness asked for raises the frequency
+    /// to sqrt(k (1/m_a + 1/m_b)) where that is higher (the pair's translational mass: the same
+    /// for every point, and for the scalar and wide kernels), past the quarter of the sub-step
+    /// rate that caps the default: such a contact is near rigid, which the implicit spring
+    /// keeps stable.
+    pub fn softness(&self, inv_mass_a: f32, inv_mass_b: f32, stiffness: f32) -> Softness {
+        let fixed = inv_mass_a == 0.0 || inv_mass_b == 0.0;
+        let (base, hertz) = if fixed { (self.static_soft, self.static_hertz) } else { (self.soft, self.hertz) };
+        if stiffness <= 0.0 {
+            return base;
+        }
+        let needed = (stiffness * (inv_mass_a + inv_mass_b)).sqrt() / std::f32::consts::TAU;
+        if needed > hertz {
+            Softness::new(needed, self.damping_ratio, self.h)
+        } else {
+            base
         }
     }
 }
@@ -116,7 +149,6 @@ pub fn prepare(step: &ContactStep, manifold: &Manifold, index: u32, bodies: &[Bo
     let (ia, ib) = (inv_inertia[a], inv_inertia[b]);
     let n = manifold.normal;
     let (t1, t2) = tangent_basis(n);
-    let one_side_fixed = ma == 0.0 || mb == 0.0;
     let mut c = ContactConstraint {
         a: a as u32,
         b: b as u32,
@@ -130,7 +162,7 @@ pub fn prepare(step: &ContactStep, manifold: &Manifold, index: u32, bodies: &[Bo
         inv_inertia_b: ib,
         friction: manifold.friction,
         restitution: manifold.restitution,
-        softness: if one_side_fixed { step.static_soft } else { step.soft },
+        softness: step.softness(ma, mb, manifold.stiffness),
         points: [ConstraintPoint::default(); MAX_MANIFOLD_POINTS],
     };
     let (va, wa, vb, wb) = (bodies[a].v, bodies[a].w, bodies[b].v, bodies[b].w);

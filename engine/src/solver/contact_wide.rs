@@ -80,7 +80,7 @@ pub fn prepare(
         let normals: [Vec3; LANES] = std::array::from_fn(|l| lanes[l].map_or(Vec3::Z, |m| m.normal));
         let tangents = normals.map(tangent_basis);
         let (n, t1, t2) = (V4::from_vecs(normals), V4::from_vecs(tangents.map(|t| t.0)), V4::from_vecs(tangents.map(|t| t.1)));
-        let soft = std::array::from_fn::<_, LANES, _>(|l| if body_a[l].inv_mass == 0.0 || body_b[l].inv_mass == 0.0 { step.static_soft } else { step.soft });
+        let soft = std::array::from_fn::<_, LANES, _>(|l| step.softness(body_a[l].inv_mass, body_b[l].inv_mass, lanes[l].map_or(0.0, |m| m.stiffness)));
         let (va, wa) = (V4::from_vecs(body_a.map(|s| s.v)), V4::from_vecs(body_a.map(|s| s.w)));
         let (vb, wb) = (V4::from_vecs(body_b.map(|s| s.v)), V4::from_vecs(body_b.map(|s| s.w)));
         let point_count = lanes.iter().flatten().map(|m| m.point_count as usize).max().unwrap_or(0);

@@ -63,8 +63,15 @@ pub(super) fn add_body(
 /// A hand's two materials: `{name}/{hand}/{pads}` for the links that touch objects (their
 /// friction and rolling resistance) and `{name}/{hand}/palm`. Neither bounces.
 pub(super) fn add_materials(builder: &mut ModelBuilder, m: &HandMaterialParams, name: &str, hand: &str, pads: &str) -> (MaterialId, MaterialId) {
-    let pad = builder.add_material(MaterialDef { name: format!("{name}/{hand}/{pads}"), friction: m.pad_friction, restitution: 0.0, rolling: m.pad_rolling });
-    let palm = builder.add_material(MaterialDef { name: format!("{name}/{hand}/palm"), friction: m.palm_friction, restitution: 0.0, rolling: 0.0 });
+    let pad = builder.add_material(MaterialDef {
+        name: format!("{name}/{hand}/{pads}"),
+        friction: m.pad_friction,
+        restitution: 0.0,
+        rolling: m.pad_rolling,
+        stiffness: 0.0,
+    });
+    let palm =
+        builder.add_material(MaterialDef { name: format!("{name}/{hand}/palm"), friction: m.palm_friction, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
     (pad, palm)
 }
 

@@ -86,6 +86,8 @@ pub(super) struct MaterialToml {
     pub restitution: f32,
     #[serde(default)]
     pub rolling: f32,
+    #[serde(default)]
+    pub stiffness: f32,
 }
 
 /// `[[material_pair]]`: friction and restitution for one pair, replacing the combining rule.
@@ -99,6 +101,8 @@ pub(super) struct MaterialPairToml {
     pub restitution: f32,
     #[serde(default)]
     pub rolling: f32,
+    #[serde(default)]
+    pub stiffness: f32,
 }
 
 /// `[[body]]`

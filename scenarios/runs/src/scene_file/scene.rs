@@ -66,7 +66,7 @@ impl Scene {
             if let Some(j) = materials.iter().position(|d| &d.name == name) {
                 return Err(at(format!("name: material #{j} already has this name")));
             }
-            materials.push(MaterialDef { name: name.clone(), friction: m.friction, restitution: m.restitution, rolling: m.rolling });
+            materials.push(MaterialDef { name: name.clone(), friction: m.friction, restitution: m.restitution, rolling: m.rolling, stiffness: m.stiffness });
         }
         let mut lookup = MaterialLookup { materials };
 
@@ -86,7 +86,14 @@ impl Scene {
             if !(pair.rolling.is_finite() && pair.rolling >= 0.0) {
                 return Err(at(format!("rolling: must be zero or positive [m], got {}", pair.rolling)));
             }
-            material_pairs.push((a, b, PairMaterial { friction: pair.friction, restitution: pair.restitution, rolling: pair.rolling }));
+            if !(pair.stiffness.is_finite() && pair.stiffness >= 0.0) {
+                return Err(at(format!("stiffness: must be zero or positive [N/m], got {}", pair.stiffness)));
+            }
+            material_pairs.push((
+                a,
+                b,
+                PairMaterial { friction: pair.friction, restitution: pair.restitution, rolling: pair.rolling, stiffness: pair.stiffness },
+            ));
         }
 
         // bodies, unique by name (the name keys the output tables)
@@ -175,7 +182,13 @@ impl MaterialLookup {
             return Ok(i as MaterialId);
         }
         if name == DEFAULT_MATERIAL {
-            self.materials.push(MaterialDef { name: DEFAULT_MATERIAL.into(), friction: DEFAULT_FRICTION, restitution: DEFAULT_RESTITUTION, rolling: 0.0 });
+            self.materials.push(MaterialDef {
+                name: DEFAULT_MATERIAL.into(),
+                friction: DEFAULT_FRICTION,
+                restitution: DEFAULT_RESTITUTION,
+                rolling: 0.0,
+                stiffness: 0.0,
+            });
             return Ok((self.materials.len() - 1) as MaterialId);
         }
         let mut known: Vec<String> = self.materials.iter().map(|m| format!("'{}'", m.name)).collect();
@@ -290,7 +303,10 @@ mod tests {
     fn a_body_without_material_gets_the_default_one() {
         // no materials in the file: "default" is added
         let s = scene(FLOOR);
-        assert_eq!(s.materials, [MaterialDef { name: "default".into(), friction: DEFAULT_FRICTION, restitution: DEFAULT_RESTITUTION, rolling: 0.0 }]);
+        assert_eq!(
+            s.materials,
+            [MaterialDef { name: "default".into(), friction: DEFAULT_FRICTION, restitution: DEFAULT_RESTITUTION, rolling: 0.0, stiffness: 0.0 }]
+        );
         assert_eq!(s.bodies[0].material, 0);
         // materials in the file, one body without: "default" comes after them
         let s = scene(&format!("[[material]]\nname = \"ice\"\nfriction = 0.05\n{FLOOR}"));
@@ -325,7 +341,7 @@ mod tests {
         let d = &s.bodies[1];
         assert_eq!(d.mass, MassDef::Mass(2.5));
         assert_eq!(d.material, 2, "the default material, after a and b");
-        assert_eq!(s.material_pairs, [(1, 0, PairMaterial { friction: 1.0, restitution: 0.0, rolling: 0.0 })]);
+        assert_eq!(s.material_pairs, [(1, 0, PairMaterial { friction: 1.0, restitution: 0.0, rolling: 0.0, stiffness: 0.0 })]);
         let model = s.build_model().unwrap();
         assert_eq!(model.combine_materials(0, 1).friction, 1.0);
         assert_eq!(model.body_index("d"), Some(1));
