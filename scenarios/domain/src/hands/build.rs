@@ -68,7 +68,7 @@ pub(super) fn add_materials(builder: &mut ModelBuilder, m: &HandMaterialParams, 
         friction: m.pad_friction,
         restitution: 0.0,
         rolling: m.pad_rolling,
-        stiffness: 0.0,
+        stiffness: m.pad_stiffness,
     });
     let palm =
         builder.add_material(MaterialDef { name: format!("{name}/{hand}/palm"), friction: m.palm_friction, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });

@@ -93,14 +93,20 @@ pub struct HandMaterialParams {
     /// rolling resistance of the pads or finger links [m] (`engine::MaterialDef::rolling`):
     /// a rubber pad's contact patch keeps a held ball from rolling out
     pub pad_rolling: f32,
+    /// contact stiffness of the pads or finger links [N/m] (`engine::MaterialDef::stiffness`;
+    /// 0: the solver's default, which scales with the link's mass)
+    pub pad_stiffness: f32,
     pub palm_friction: f32,
 }
 
 impl HandMaterialParams {
     pub(super) fn validate(&self) -> Result<(), String> {
-        for (name, v) in
-            [("material.pad_friction", self.pad_friction), ("material.pad_rolling", self.pad_rolling), ("material.palm_friction", self.palm_friction)]
-        {
+        for (name, v) in [
+            ("material.pad_friction", self.pad_friction),
+            ("material.pad_rolling", self.pad_rolling),
+            ("material.pad_stiffness", self.pad_stiffness),
+            ("material.palm_friction", self.palm_friction),
+        ] {
             non_negative(name, v)?;
         }
         Ok(())
