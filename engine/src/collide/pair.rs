@@ -179,31 +179,32 @@ fn halfspace_sphere(a: Placed, b: Placed, prediction: f32, out: &mut RawContact)
     out.push(on_b - separation * n, on_b, separation, 0);
 }
 
+/// Adds `on_b`, a point of b against the plane (`n`, `offset`), with its foot on the plane as
+/// a's point, where it lies within `prediction` of the plane.
+fn push_against_plane(out: &mut RawContact, (n, offset): (Vec3, f32), on_b: Vec3, prediction: f32, id: u64) {
+    let separation = n.dot(on_b) - offset;
+    if separation <= prediction {
+        out.push(on_b - separation * n, on_b, separation, id);
+    }
+}
+
 fn halfspace_box(a: Placed, b: Placed, prediction: f32, out: &mut RawContact) {
-    let (n, offset) = plane(&a);
+    let plane = plane(&a);
     let h = b.shape.local_half_extents;
-    out.normal = n;
+    out.normal = plane.0;
     for k in 0..8u64 {
         let corner = Vec3::new(if k & 1 == 0 { -h.x } else { h.x }, if k & 2 == 0 { -h.y } else { h.y }, if k & 4 == 0 { -h.z } else { h.z });
-        let on_b = b.position + b.rotation * corner;
-        let separation = n.dot(on_b) - offset;
-        if separation <= prediction {
-            out.push(on_b - separation * n, on_b, separation, k);
-        }
+        push_against_plane(out, plane, b.position + b.rotation * corner, prediction, k);
     }
 }
 
 fn halfspace_capsule(a: Placed, b: Placed, prediction: f32, out: &mut RawContact) {
-    let (n, offset) = plane(&a);
+    let plane = plane(&a);
     let r = radius(&b);
     let axis = b.rotation * Vec3::new(0.0, 0.0, b.shape.local_half_extents.z - r);
-    out.normal = n;
+    out.normal = plane.0;
     for (k, end) in [b.position - axis, b.position + axis].into_iter().enumerate() {
-        let on_b = end - r * n;
-        let separation = n.dot(on_b) - offset;
-        if separation <= prediction {
-            out.push(on_b - separation * n, on_b, separation, k as u64);
-        }
+        push_against_plane(out, plane, end - r * plane.0, prediction, k as u64);
     }
 }
 
@@ -230,36 +231,33 @@ const FLAT_CAP: f32 = 0.005;
 /// Elsewhere these are the points parry3d's manifold generator finds, to within rounding, at
 /// a fraction of its cost: the ground is every pile's most common partner.
 fn halfspace_round_cap(a: Placed, b: Placed, prediction: f32, caps: Caps, out: &mut RawContact) {
-    let (n, offset) = plane(&a);
+    let plane = plane(&a);
     let (r, hh) = (b.shape.local_half_extents.x, b.shape.local_half_extents.z);
-    let n_local = b.rotation.inverse() * n;
+    let n_local = b.rotation.inverse() * plane.0;
     let across = Vec3::new(n_local.x, n_local.y, 0.0);
     let tilt = across.length();
-    // the direction across the axis to a rim's point farthest down the plane's normal
-    let down = if tilt > 0.0 { -across / tilt } else { Vec3::X };
-    out.normal = n;
-    let mut push = |local: Vec3, id: u64| {
-        let on_b = b.position + b.rotation * local;
-        let separation = n.dot(on_b) - offset;
-        if separation <= prediction {
-            out.push(on_b - separation * n, on_b, separation, id);
-        }
+    // the rim's four points a quarter turn apart: from the one farthest down the plane's
+    // normal (ids 0-3), or at the fixed axes where the cap lies flat (ids 4-7)
+    let (quarters, first) = if tilt < FLAT_CAP {
+        ([Vec3::X, Vec3::Y, -Vec3::X, -Vec3::Y], 4)
+    } else {
+        let down = -across / tilt;
+        let side = Vec3::Z.cross(down);
+        ([down, side, -down, -side], 0)
     };
+    out.normal = plane.0;
     let rims: &[f32] = match caps {
         Caps::Two => &[-hh, hh],
         Caps::BaseAndApex => &[-hh],
     };
     for (cap, &z) in rims.iter().enumerate() {
-        let centre = Vec3::new(0.0, 0.0, z);
-        let quarters = if tilt < FLAT_CAP { [Vec3::X, Vec3::Y, -Vec3::X, -Vec3::Y] } else { [down, Vec3::Z.cross(down), -down, -Vec3::Z.cross(down)] };
-        // ids 0-3 turn with `down`, 4-7 are the fixed ones
-        let first = if tilt < FLAT_CAP { 4 } else { 0 };
         for (k, dir) in quarters.into_iter().enumerate() {
-            push(centre + r * dir, 8 * cap as u64 + first + k as u64);
+            let local = Vec3::new(0.0, 0.0, z) + r * dir;
+            push_against_plane(out, plane, b.position + b.rotation * local, prediction, 8 * cap as u64 + first + k as u64);
         }
     }
     if caps == Caps::BaseAndApex {
-        push(Vec3::new(0.0, 0.0, hh), 16);
+        push_against_plane(out, plane, b.position + b.rotation * Vec3::new(0.0, 0.0, hh), prediction, 16);
     }
 }
 
