@@ -114,9 +114,7 @@ impl ContactStep {
             restitution_threshold: settings.restitution_threshold,
         }
     }
-}
 
-impl ContactStep {
     /// The softness of a contact between bodies of inverse masses `inv_mass_a` and
     /// `inv_mass_b` whose materials ask for `stiffness` [N/m] (zero: none). The default
     /// softness is a spring of `contact_hertz` (`static_contact_hertz` against a fixed body) on

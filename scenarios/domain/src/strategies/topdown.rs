@@ -267,35 +267,23 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
 /// feasible, then clear of the walls, then with nothing over the set (`covered`), then with
 /// the set standing level (`side_by_side`), then not along an elongated member's long axis
-/// (`along_a_long_axis`), then (taking several) landing least deep on objects under its
-/// fingers, in steps of `LANDING_STEP`, then sweeping in the target count; a single pick, which
-/// always sweeps in its one, ranks by the landing last and exactly. Taking several, the landing
-/// came after the count until the force-limited descent stopped crushing through what the
+/// (`along_a_long_axis`), then landing least deep on objects under its fingers (taking
+/// several, in steps of `LANDING_STEP`), then sweeping in the target count (a single pick
+/// always sweeps in its one). Taking several, the landing came after the count until the force-limited descent stopped crushing through what the
 /// fingers land on: since, a finger on a neighbour is a round that stops short, and the
 /// landing first held exactly two in 636 of medium_opo's 1,200 rounds against 622 (Robotiq
 /// pairs from piles 54 to 58, Barrett pairs 23 to 35; `data/sweeps/medium_opo.toml`), and in
 /// 182 against 170 of 480 with its pairs alone at seed 777.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
-struct Rank(bool, bool, bool, bool, bool, bool, f32, bool, f32);
+struct Rank(bool, bool, bool, bool, bool, bool, f32, bool);
 
 /// landing depths a multi-object grasp tells apart [m]: within one step the cheaper plan
 /// (the wider clearance, the line itself) wins
 const LANDING_STEP: f32 = 0.005;
 
 fn rank(obs: &Observation, c: &Candidate, covered: bool, level: bool, p: u32) -> Rank {
-    // the landing ranks before the count when taking several, after it (always met) for one
-    let (early, late) = if p == 1 { (0.0, c.landing) } else { ((c.landing / LANDING_STEP).ceil(), 0.0) };
-    Rank(
-        !obs.missed_at(c.plan.position.truncate()),
-        c.plan.feasible,
-        c.walls_ok,
-        !covered,
-        level,
-        !c.lengthwise,
-        -early,
-        p == 1 || c.plan.predicted == p,
-        -late,
-    )
+    let landing = if p == 1 { c.landing } else { (c.landing / LANDING_STEP).ceil() };
+    Rank(!obs.missed_at(c.plan.position.truncate()), c.plan.feasible, c.walls_ok, !covered, level, !c.lengthwise, -landing, p == 1 || c.plan.predicted == p)
 }
 
 /// Whether the objects of `set` stand side by side at one height: every two share a band at
