@@ -100,8 +100,7 @@ fn usage(message: &str) -> ! {
 /// The P30 model with a hand parked above the bin, its settled state, and the hand.
 fn build(scene: &SceneDesc, model: Option<&str>) -> (Arc<engine::Model>, State, Option<Arc<scenarios::hands::HandBodies>>) {
     let mut b = ModelBuilder::new(scene.settings());
-    let m =
-        b.add_material(engine::MaterialDef { name: "default".into(), friction: scene.friction, restitution: scene.restitution, rolling: 0.0, stiffness: 0.0 });
+    let m = b.add_material(engine::MaterialDef::new("default", scene.friction, scene.restitution));
     for body in &scene.bodies {
         b.add_body(
             engine::BodyDef::new(body.name.clone(), body.kind, body.shape.clone())

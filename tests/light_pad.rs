@@ -43,7 +43,7 @@ struct Pressed {
 fn press(pad_mass: f32, carriage_mass: f32, seconds: f32) -> Pressed {
     let mut b = builder(false);
     let m = material(&mut b, "m", 0.6, 0.0);
-    let rubber = b.add_material(MaterialDef { name: "pad".into(), friction: 0.6, restitution: 0.0, rolling: 0.0, stiffness: PAD_STIFFNESS });
+    let rubber = b.add_material(MaterialDef { stiffness: PAD_STIFFNESS, ..MaterialDef::new("pad", 0.6, 0.0) });
     ground(&mut b, m);
     let wall = b.add_body(
         BodyDef::new("wall", BodyKind::Static, ShapeDef::Box { half_extents: Vec3::new(0.005, 0.1, 0.1) })

@@ -4,7 +4,7 @@ use mogbench::engine::{BodyDef, BodyKind, MassDef, MaterialDef, ModelBuilder, Qu
 
 fn build_one(def: BodyDef) -> String {
     let mut b = ModelBuilder::new(Settings::default());
-    b.add_material(MaterialDef { name: "m".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+    b.add_material(MaterialDef::new("m", 0.5, 0.0));
     b.add_body(def);
     match b.build() {
         Ok(_) => String::new(),
@@ -41,7 +41,7 @@ fn settings_errors_name_the_field() {
 #[test]
 fn material_errors_name_the_material_the_field_and_the_value() {
     let mut b = ModelBuilder::new(Settings::default());
-    b.add_material(MaterialDef { name: "pad".into(), friction: 1.0, restitution: 0.0, rolling: -0.001, stiffness: 0.0 });
+    b.add_material(MaterialDef { rolling: -0.001, ..MaterialDef::new("pad", 1.0, 0.0) });
     let e = b.build().err().unwrap().to_string();
     assert_eq!(e, "material 'pad': rolling must be zero or positive [m], got -0.001");
 }
@@ -49,7 +49,7 @@ fn material_errors_name_the_material_the_field_and_the_value() {
 #[test]
 fn a_negative_stiffness_is_an_error_naming_the_material() {
     let mut b = ModelBuilder::new(Settings::default());
-    b.add_material(MaterialDef { name: "pad".into(), friction: 1.0, restitution: 0.0, rolling: 0.0, stiffness: -5.0 });
+    b.add_material(MaterialDef { stiffness: -5.0, ..MaterialDef::new("pad", 1.0, 0.0) });
     let e = b.build().err().unwrap().to_string();
     assert_eq!(e, "material 'pad': stiffness must be zero or positive [N/m], got -5");
 }
@@ -57,9 +57,9 @@ fn a_negative_stiffness_is_an_error_naming_the_material() {
 #[test]
 fn two_stiff_surfaces_combine_in_series_and_one_alone_keeps_its_own() {
     let mut b = ModelBuilder::new(Settings::default());
-    let soft = b.add_material(MaterialDef { name: "soft".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
-    let pad = b.add_material(MaterialDef { name: "pad".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 3e5 });
-    let hard = b.add_material(MaterialDef { name: "hard".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 6e5 });
+    let soft = b.add_material(MaterialDef::new("soft", 0.5, 0.0));
+    let pad = b.add_material(MaterialDef { stiffness: 3e5, ..MaterialDef::new("pad", 0.5, 0.0) });
+    let hard = b.add_material(MaterialDef { stiffness: 6e5, ..MaterialDef::new("hard", 0.5, 0.0) });
     let model = b.build().unwrap();
     assert_eq!(model.combine_materials(soft, soft).stiffness, 0.0);
     assert_eq!(model.combine_materials(soft, pad).stiffness, 3e5);

@@ -13,7 +13,7 @@ const R: f32 = 0.0175;
 /// resistance `lever` [m] on the plane, travels in `seconds` [m].
 fn travel(slope: f32, lever: f32, seconds: f32) -> f32 {
     let mut b = builder(false);
-    let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.8, restitution: 0.0, rolling: lever, stiffness: 0.0 });
+    let m = b.add_material(MaterialDef { rolling: lever, ..MaterialDef::new("m", 0.8, 0.0) });
     let tilt = Quat::from_rotation_x(slope);
     // a thick static slab as the slope, its top face through the origin
     b.add_body(
@@ -60,7 +60,7 @@ fn a_ball_rests_on_a_slope_below_the_rolling_angle_and_rolls_above_it() {
 fn a_spinning_ball_slows_at_b_g_over_two_fifths_r_squared() {
     let spin_after = |lever: f32, seconds: f32| {
         let mut b = builder(false);
-        let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.8, restitution: 0.0, rolling: lever, stiffness: 0.0 });
+        let m = b.add_material(MaterialDef { rolling: lever, ..MaterialDef::new("m", 0.8, 0.0) });
         ground(&mut b, m);
         let ball = dynamic(&mut b, "ball", ShapeDef::Sphere { radius: R }, m, Vec3::new(0.0, 0.0, R), Quat::IDENTITY);
         let mut w = world(b);

@@ -6,7 +6,7 @@ fn main() {
     let substeps: u32 = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(4);
     let half = 0.0175;
     let mut b = ModelBuilder::new(Settings { sleeping: false, substeps, ..Settings::default() });
-    let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+    let m = b.add_material(MaterialDef::new("m", 0.5, 0.0));
     b.add_body(BodyDef::new("ground", BodyKind::Static, ShapeDef::HalfSpace).with_material(m));
     let (w, d, height, t) = (0.30f32, 0.25f32, 0.15f32, 0.005f32);
     let hz = 0.5 * height;

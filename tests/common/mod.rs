@@ -14,7 +14,7 @@ pub fn builder(sleeping: bool) -> ModelBuilder {
 }
 
 pub fn material(b: &mut ModelBuilder, name: &str, friction: f32, restitution: f32) -> MaterialId {
-    b.add_material(MaterialDef { name: name.into(), friction, restitution, rolling: 0.0, stiffness: 0.0 })
+    b.add_material(MaterialDef::new(name, friction, restitution))
 }
 
 /// The ground: a static half-space at z = 0.

@@ -65,6 +65,14 @@ pub struct MaterialDef {
     pub stiffness: f32,
 }
 
+impl MaterialDef {
+    /// A material of `friction` and `restitution` that rolls freely and has the solver's
+    /// default contact softness.
+    pub fn new(name: impl Into<String>, friction: f32, restitution: f32) -> Self {
+        MaterialDef { name: name.into(), friction, restitution, rolling: 0.0, stiffness: 0.0 }
+    }
+}
+
 pub type MaterialId = u32;
 pub type BodyId = u32;
 
@@ -145,6 +153,14 @@ pub struct PairMaterial {
     pub rolling: f32,
     /// contact stiffness [N/m] (zero: the solver's default)
     pub stiffness: f32,
+}
+
+impl PairMaterial {
+    /// A pair of `friction` and `restitution` that rolls freely and has the solver's default
+    /// contact softness.
+    pub fn new(friction: f32, restitution: f32) -> Self {
+        PairMaterial { friction, restitution, rolling: 0.0, stiffness: 0.0 }
+    }
 }
 
 /// A built world description, shared read-only by every state of it: its fields are the
@@ -289,6 +305,15 @@ impl Model {
     }
 }
 
+/// `what`'s `field` must be finite and zero or positive; `unit` follows the rule in the error.
+fn non_negative(what: &str, field: &str, value: f32, unit: &str) -> Result<(), ModelError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ModelError(format!("{what}: {field} must be zero or positive{unit}, got {value}")))
+    }
+}
+
 /// Collects definitions and checks them once, so a built model is always valid.
 pub struct ModelBuilder {
     settings: Settings,
@@ -349,21 +374,16 @@ impl ModelBuilder {
     pub fn build(mut self) -> Result<Model, ModelError> {
         self.settings.validate().map_err(|e| ModelError(format!("world: {e}")))?;
         if self.materials.is_empty() {
-            self.materials.push(MaterialDef { name: "default".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+            self.materials.push(MaterialDef::new("default", 0.5, 0.0));
         }
         for m in &self.materials {
-            if !(m.friction.is_finite() && m.friction >= 0.0) {
-                return Err(ModelError(format!("material '{}': friction must be zero or positive, got {}", m.name, m.friction)));
-            }
+            let what = format!("material '{}'", m.name);
+            non_negative(&what, "friction", m.friction, "")?;
             if !(0.0..=1.0).contains(&m.restitution) {
-                return Err(ModelError(format!("material '{}': restitution must be in [0, 1], got {}", m.name, m.restitution)));
+                return Err(ModelError(format!("{what}: restitution must be in [0, 1], got {}", m.restitution)));
             }
-            if !(m.rolling.is_finite() && m.rolling >= 0.0) {
-                return Err(ModelError(format!("material '{}': rolling must be zero or positive [m], got {}", m.name, m.rolling)));
-            }
-            if !(m.stiffness.is_finite() && m.stiffness >= 0.0) {
-                return Err(ModelError(format!("material '{}': stiffness must be zero or positive [N/m], got {}", m.name, m.stiffness)));
-            }
+            non_negative(&what, "rolling", m.rolling, " [m]")?;
+            non_negative(&what, "stiffness", m.stiffness, " [N/m]")?;
         }
         for &(a, b, pair) in &self.material_pairs {
             let names = |i: MaterialId| self.materials.get(i as usize).map(|m| m.name.clone());
@@ -376,12 +396,9 @@ impl ModelBuilder {
                     pair.friction, pair.restitution
                 )));
             }
-            if !(pair.rolling.is_finite() && pair.rolling >= 0.0) {
-                return Err(ModelError(format!("material pair '{na}'/'{nb}': rolling must be zero or positive [m], got {}", pair.rolling)));
-            }
-            if !(pair.stiffness.is_finite() && pair.stiffness >= 0.0) {
-                return Err(ModelError(format!("material pair '{na}'/'{nb}': stiffness must be zero or positive [N/m], got {}", pair.stiffness)));
-            }
+            let what = format!("material pair '{na}'/'{nb}'");
+            non_negative(&what, "rolling", pair.rolling, " [m]")?;
+            non_negative(&what, "stiffness", pair.stiffness, " [N/m]")?;
         }
         self.material_pairs.sort_by_key(|p| (p.0, p.1));
         let n = self.bodies.len();

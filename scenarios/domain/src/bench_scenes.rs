@@ -279,7 +279,7 @@ impl SceneDesc {
 /// Our model of a scene, with `settings` as given (`SceneDesc::settings` for the standard).
 pub fn build_model(scene: &SceneDesc, settings: Settings) -> Model {
     let mut b = ModelBuilder::new(settings);
-    let m = b.add_material(MaterialDef { name: "default".into(), friction: scene.friction, restitution: scene.restitution, rolling: 0.0, stiffness: 0.0 });
+    let m = b.add_material(MaterialDef::new("default", scene.friction, scene.restitution));
     for body in &scene.bodies {
         let def = BodyDef::new(body.name.clone(), body.kind, body.shape.clone())
             .at(body.position, body.rotation)

@@ -44,13 +44,7 @@ pub enum FuzzOutcome {
 pub fn pile(seed: u64) -> (Arc<Model>, State) {
     let mut rng = Rng::derived(seed, &[crate::rng::name_key("fuzz_pile")]);
     let mut b = ModelBuilder::new(Settings::default());
-    let floor = b.add_material(MaterialDef {
-        name: "floor".into(),
-        friction: rng.range_f32(0.0, 1.5),
-        restitution: rng.range_f32(0.0, 1.0),
-        rolling: 0.0,
-        stiffness: 0.0,
-    });
+    let floor = b.add_material(MaterialDef::new("floor", rng.range_f32(0.0, 1.5), rng.range_f32(0.0, 1.0)));
     b.add_body(BodyDef::new("ground", BodyKind::Static, ShapeDef::HalfSpace).with_material(floor));
     let (w, d, h, t) = (GRID.0 as f32 * CELL, GRID.1 as f32 * CELL, 0.12, 0.01);
     for (k, (x, y, hx, hy)) in
@@ -65,13 +59,7 @@ pub fn pile(seed: u64) -> (Arc<Model>, State) {
     for i in 0..n as usize {
         let (cx, cy, layer) = (i % GRID.0, (i / GRID.0) % GRID.1, i / (GRID.0 * GRID.1));
         let centre = Vec3::new((cx as f32 + 0.5) * CELL - 0.5 * w, (cy as f32 + 0.5) * CELL - 0.5 * d, 0.05 + CELL * layer as f32);
-        let material = b.add_material(MaterialDef {
-            name: format!("m{i}"),
-            friction: rng.range_f32(0.0, 1.5),
-            restitution: rng.range_f32(0.0, 1.0),
-            rolling: 0.0,
-            stiffness: 0.0,
-        });
+        let material = b.add_material(MaterialDef::new(format!("m{i}"), rng.range_f32(0.0, 1.5), rng.range_f32(0.0, 1.0)));
         let body = BodyDef::new(format!("body_{i}"), BodyKind::Dynamic, shape(&mut rng))
             .with_material(material)
             .with_mass(MassDef::Mass(log_uniform(&mut rng, MASS)))

@@ -19,7 +19,7 @@ fn camera() -> DepthCamera {
 /// The ground and the given bodies.
 fn world(bodies: &[(ShapeDef, Vec3, Quat)]) -> (Arc<Model>, State) {
     let mut b = ModelBuilder::new(Settings::default());
-    let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+    let m = b.add_material(MaterialDef::new("m", 0.5, 0.0));
     b.add_body(BodyDef::new("ground", BodyKind::Static, ShapeDef::HalfSpace).with_material(m));
     for (k, (shape, p, q)) in bodies.iter().enumerate() {
         b.add_body(BodyDef::new(format!("b{k}"), BodyKind::Dynamic, shape.clone()).at(*p, *q).with_material(m));

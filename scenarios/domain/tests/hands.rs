@@ -19,7 +19,7 @@ struct Scene {
 impl Scene {
     fn new(settings: Settings, friction: f32) -> Scene {
         let mut builder = ModelBuilder::new(settings);
-        let material = builder.add_material(MaterialDef { name: "object".into(), friction, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+        let material = builder.add_material(MaterialDef::new("object", friction, 0.0));
         builder.add_body(BodyDef::new("floor", BodyKind::Static, ShapeDef::HalfSpace).with_material(material));
         Scene { builder, material }
     }
@@ -135,7 +135,7 @@ fn robotiq_on_cube(mass: f32, mu: f32) -> (Sim, BodyId) {
     let mut s = Scene::new(Settings::default(), 0.5);
     let c = s.object("cube", cube(0.0175), mass, Vec3::new(0.0, 0.0, 0.0175));
     let hand = s.hand("robotiq_2f85", Vec3::new(0.0, 0.0, 0.025), Quat::IDENTITY);
-    s.builder.set_material_pair(hand.materials[0], s.material, PairMaterial { friction: mu, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+    s.builder.set_material_pair(hand.materials[0], s.material, PairMaterial::new(mu, 0.0));
     (s.build(hand), c)
 }
 
@@ -549,7 +549,7 @@ fn robotiq_lifts_two_balls(rolling: Option<f32>, row_yaw: f32) -> (f32, f32) {
     let b = s.object("b", ShapeDef::Sphere { radius: r }, m, Vec3::new(r + 0.0005, 0.0, r));
     let hand = s.hand("robotiq_2f85", Vec3::new(0.0, 0.0, 1.3 * r), Quat::from_rotation_z(row_yaw));
     if let Some(rolling) = rolling {
-        s.builder.set_material_pair(hand.materials[0], s.material, PairMaterial { friction: 1.0, restitution: 0.0, rolling, stiffness: 0.0 });
+        s.builder.set_material_pair(hand.materials[0], s.material, PairMaterial { rolling, ..PairMaterial::new(1.0, 0.0) });
     }
     let mut sim = s.build(hand);
     sim.controller.close(None).unwrap();

@@ -113,7 +113,7 @@ type Cube = (f32, f32, Quat);
 /// The ground and cubes of half edge `h` resting on it.
 fn boxes(h: f32, at: &[Cube]) -> (Arc<Model>, State) {
     let mut b = ModelBuilder::new(Settings::default());
-    let m = b.add_material(MaterialDef { name: "m".into(), friction: 0.5, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+    let m = b.add_material(MaterialDef::new("m", 0.5, 0.0));
     b.add_body(BodyDef::new("ground", BodyKind::Static, ShapeDef::HalfSpace).with_material(m));
     for (k, &(x, y, q)) in at.iter().enumerate() {
         let shape = ShapeDef::Box { half_extents: Vec3::splat(h) };

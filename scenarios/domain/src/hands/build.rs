@@ -64,14 +64,11 @@ pub(super) fn add_body(
 /// friction and rolling resistance) and `{name}/{hand}/palm`. Neither bounces.
 pub(super) fn add_materials(builder: &mut ModelBuilder, m: &HandMaterialParams, name: &str, hand: &str, pads: &str) -> (MaterialId, MaterialId) {
     let pad = builder.add_material(MaterialDef {
-        name: format!("{name}/{hand}/{pads}"),
-        friction: m.pad_friction,
-        restitution: 0.0,
         rolling: m.pad_rolling,
         stiffness: m.pad_stiffness,
+        ..MaterialDef::new(format!("{name}/{hand}/{pads}"), m.pad_friction, 0.0)
     });
-    let palm =
-        builder.add_material(MaterialDef { name: format!("{name}/{hand}/palm"), friction: m.palm_friction, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
+    let palm = builder.add_material(MaterialDef::new(format!("{name}/{hand}/palm"), m.palm_friction, 0.0));
     (pad, palm)
 }
 

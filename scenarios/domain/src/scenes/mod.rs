@@ -262,19 +262,9 @@ impl SceneBodies {
 /// described at the top of this file.
 pub fn add_scene(builder: &mut ModelBuilder, layout: &Layout, object: &ObjectDef, params: &ObjectParams, poses: &[Pose]) -> SceneBodies {
     // materials
-    let bin_material = builder.add_material(MaterialDef { name: "bin".into(), friction: layout.bin_friction, restitution: 0.0, rolling: 0.0, stiffness: 0.0 });
-    let object_material = builder.add_material(MaterialDef {
-        name: format!("object_{}", object.name),
-        friction: params.friction,
-        restitution: params.restitution,
-        rolling: 0.0,
-        stiffness: 0.0,
-    });
-    builder.set_material_pair(
-        object_material,
-        bin_material,
-        PairMaterial { friction: params.friction, restitution: params.restitution, rolling: 0.0, stiffness: 0.0 },
-    );
+    let bin_material = builder.add_material(MaterialDef::new("bin", layout.bin_friction, 0.0));
+    let object_material = builder.add_material(MaterialDef::new(format!("object_{}", object.name), params.friction, params.restitution));
+    builder.set_material_pair(object_material, bin_material, PairMaterial::new(params.friction, params.restitution));
 
     // ground and bins
     let ground = builder.add_body(BodyDef::new("ground", BodyKind::Static, ShapeDef::HalfSpace).with_material(bin_material));

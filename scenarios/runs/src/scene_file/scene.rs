@@ -182,13 +182,7 @@ impl MaterialLookup {
             return Ok(i as MaterialId);
         }
         if name == DEFAULT_MATERIAL {
-            self.materials.push(MaterialDef {
-                name: DEFAULT_MATERIAL.into(),
-                friction: DEFAULT_FRICTION,
-                restitution: DEFAULT_RESTITUTION,
-                rolling: 0.0,
-                stiffness: 0.0,
-            });
+            self.materials.push(MaterialDef::new(DEFAULT_MATERIAL, DEFAULT_FRICTION, DEFAULT_RESTITUTION));
             return Ok((self.materials.len() - 1) as MaterialId);
         }
         let mut known: Vec<String> = self.materials.iter().map(|m| format!("'{}'", m.name)).collect();
@@ -303,10 +297,7 @@ mod tests {
     fn a_body_without_material_gets_the_default_one() {
         // no materials in the file: "default" is added
         let s = scene(FLOOR);
-        assert_eq!(
-            s.materials,
-            [MaterialDef { name: "default".into(), friction: DEFAULT_FRICTION, restitution: DEFAULT_RESTITUTION, rolling: 0.0, stiffness: 0.0 }]
-        );
+        assert_eq!(s.materials, [MaterialDef::new("default", DEFAULT_FRICTION, DEFAULT_RESTITUTION)]);
         assert_eq!(s.bodies[0].material, 0);
         // materials in the file, one body without: "default" comes after them
         let s = scene(&format!("[[material]]\nname = \"ice\"\nfriction = 0.05\n{FLOOR}"));
@@ -341,7 +332,7 @@ mod tests {
         let d = &s.bodies[1];
         assert_eq!(d.mass, MassDef::Mass(2.5));
         assert_eq!(d.material, 2, "the default material, after a and b");
-        assert_eq!(s.material_pairs, [(1, 0, PairMaterial { friction: 1.0, restitution: 0.0, rolling: 0.0, stiffness: 0.0 })]);
+        assert_eq!(s.material_pairs, [(1, 0, PairMaterial::new(1.0, 0.0))]);
         let model = s.build_model().unwrap();
         assert_eq!(model.combine_materials(0, 1).friction, 1.0);
         assert_eq!(model.body_index("d"), Some(1));
