@@ -192,3 +192,57 @@ fn a_coupling_holds_the_follower_at_its_ratio_and_slips_past_its_cap() {
         }
     }
 }
+
+#[test]
+fn a_link_asleep_at_its_limit_keeps_the_impulses_that_hold_it() {
+    // a 50 g link out along x from a hinge about y on a still kinematic palm: gravity holds it
+    // on its lower limit, at m g L / 2 about the hinge; the world may sleep
+    let (half_len, mass, g) = (0.025f32, 0.05f32, 9.81f32);
+    let mut b = builder(true);
+    let m = material(&mut b, "m", 0.5, 0.0);
+    let palm = b.add_body(BodyDef::new("palm", BodyKind::Kinematic, cube(0.01)).with_material(m).at(Vec3::new(0.0, 0.0, 0.5), Quat::IDENTITY));
+    let link = b.add_body(
+        BodyDef::new("link", BodyKind::Dynamic, ShapeDef::Box { half_extents: Vec3::new(half_len, 0.006, 0.006) })
+            .with_material(m)
+            .with_mass(MassDef::Mass(mass))
+            .at(Vec3::new(0.01 + half_len, 0.0, 0.5), Quat::IDENTITY),
+    );
+    // joint z along world -y: a positive angle lifts the link, and the lower limit (0) holds it
+    let axis = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    let hinge =
+        JointDef::new("hinge", JointKind::Revolute, palm, link, Frame::new(Vec3::new(0.01, 0.0, 0.0), axis), Frame::new(Vec3::new(-half_len, 0.0, 0.0), axis))
+            .with_limits(0.0, 1.0);
+    let j = b.add_joint(hinge) as usize;
+    let mut w = world(b);
+    let model = w.model.clone();
+    let mut slept = None;
+    for _ in 0..steps_for(3.0) {
+        w.step();
+        if slept.is_none() && w.state.awake_count(&model) == 0 {
+            slept = Some((w.state.joint_impulses[j], w.state.joint_position[j]));
+        }
+    }
+    let (impulses, position) = slept.expect("the link falls asleep within 3 s");
+    // the limit carries the link's weight about the hinge: m g L / 2 per second of sub-step
+    let h = model.settings().substep_dt();
+    let torque = impulses.lower / h;
+    let expected = mass * g * half_len;
+    assert!((torque - expected).abs() / expected < 0.05, "limit torque {torque} N m, expected {expected} N m");
+    // asleep, nothing solves the joint again: it keeps what held it, bit for bit (a joint
+    // solved between two fixed bodies relaxed its soft rows' impulses towards zero, so the
+    // link woke held by less than its weight), and reads still
+    for _ in 0..steps_for(2.0) {
+        w.step();
+        assert_eq!(w.state.joint_impulses[j], impulses);
+        assert_eq!(w.state.joint_position[j], position);
+        assert_eq!(w.state.joint_velocity[j], 0.0);
+    }
+    // woken, it is held on its limit from the first sub-step
+    w.state.wake(&model, link);
+    let mut lowest = f32::INFINITY;
+    for _ in 0..steps_for(0.2) {
+        w.step();
+        lowest = lowest.min(w.state.joint_position[j]);
+    }
+    assert!(lowest > -1e-3, "woken, the link sagged {lowest} rad past its limit");
+}

@@ -28,7 +28,7 @@ use std::time::Instant;
 use glam::{Mat3, Vec3};
 
 use crate::collide::NarrowPhase;
-use crate::model::{BodyKind, Model};
+use crate::model::{BodyId, BodyKind, Model};
 use crate::solver::contact::{self, ContactConstraint, ContactStep};
 use crate::solver::joint::{self, CouplingConstraint, JointConstraint};
 use crate::solver::rolling::{self, RollingConstraint};
@@ -80,6 +80,8 @@ pub struct Workspace {
     /// indices of the manifolds solved this step
     pub(crate) active_manifolds: Vec<u32>,
     pub(crate) joints: Vec<JointConstraint>,
+    /// per model joint, its place in `joints` this step (`u32::MAX`: not solved)
+    pub(crate) joint_slots: Vec<u32>,
     pub(crate) couplings: Vec<CouplingConstraint>,
     pub(crate) colouring: Colouring,
     pub(crate) wide_contacts: Vec<WideContact>,
@@ -237,11 +239,30 @@ fn solve_all<const USE_BIAS: bool>(ws: &mut Workspace, contact_step: &ContactSte
     rolling::solve(&mut ws.rolling, &mut ws.bodies);
 }
 
-/// Joint and coupling constraints from the state at the start of the step.
+/// Joint and coupling constraints from the state at the start of the step, for the joints
+/// that can move something: a joint between two bodies fixed this step (asleep, or kinematic
+/// and standing still) has nothing to solve, and keeps its stored impulses and readings until
+/// one of them moves. A sleeping hand holding an object cost a third of its trial's step
+/// before (its joints solved every sub-step to no effect). A coupling is solved with both its
+/// joints, or not at all.
 fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softness, h: f32, impulse_scale: f32) {
     ws.joints.clear();
     ws.couplings.clear();
+    let moving = |b: BodyId| ws.bodies[b as usize].motion != BodyState::MOTION_NONE;
+    let mut slots = std::mem::take(&mut ws.joint_slots);
+    slots.clear();
+    slots.extend(model.joints.iter().map(|j| if moving(j.body_a) || moving(j.body_b) { 0 } else { u32::MAX }));
+    for c in &model.couplings {
+        if slots[c.driver as usize] != u32::MAX || slots[c.follower as usize] != u32::MAX {
+            slots[c.driver as usize] = 0;
+            slots[c.follower as usize] = 0;
+        }
+    }
     for i in 0..model.joints.len() {
+        if slots[i] == u32::MAX {
+            continue;
+        }
+        slots[i] = ws.joints.len() as u32;
         let jc = joint::prepare(
             model,
             i,
@@ -258,22 +279,28 @@ fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softne
         ws.joints.push(jc);
     }
     for (i, c) in model.couplings.iter().enumerate() {
+        let (driver, follower) = (slots[c.driver as usize], slots[c.follower as usize]);
+        if driver == u32::MAX {
+            continue;
+        }
         ws.couplings.push(CouplingConstraint {
             coupling: i as u32,
-            driver: c.driver,
-            follower: c.follower,
+            driver,
+            follower,
             ratio: c.ratio,
             offset: c.offset,
             max_effort: c.max_effort,
             impulse: state.coupling_impulse[i] * impulse_scale,
         });
     }
+    ws.joint_slots = slots;
 }
 
 /// Joint impulses back into the state for warm starting (scaled by `to_stored`, to a contact
 /// step's sub-step), and the joint readings.
 fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32, to_stored: f32) {
-    for (i, j) in ws.joints.iter().enumerate() {
+    for j in &ws.joints {
+        let i = j.joint as usize;
         state.joint_impulses[i] = j.impulses.scaled(to_stored);
         state.joint_motor_effort[i] = j.impulses.motor / h;
         state.joint_spring_effort[i] = j.impulses.spring / h;
@@ -281,8 +308,14 @@ fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32, to_sto
         state.joint_position[i] = q;
         state.joint_velocity[i] = rate;
     }
-    for (i, c) in ws.couplings.iter().enumerate() {
-        state.coupling_impulse[i] = c.impulse * to_stored;
+    // a joint not solved joins two bodies at rest: it stands still where it was measured
+    for (i, &slot) in ws.joint_slots.iter().enumerate() {
+        if slot == u32::MAX {
+            state.joint_velocity[i] = 0.0;
+        }
+    }
+    for c in &ws.couplings {
+        state.coupling_impulse[c.coupling as usize] = c.impulse * to_stored;
     }
 }
 

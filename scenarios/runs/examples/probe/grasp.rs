@@ -6,7 +6,10 @@
 //! trials, `--show` the observation and plan, `--offx`/`--offy` the object in the TCP frame,
 //! `--opening`, `--preshape`, `--tripod` a tripod opening, `--force` the force-capped close
 //! instead of the stepping routine, `--record` each round's record, `--trace` the links
-//! (`--stepseed` seeds the stepping routine).
+//! (`--stepseed` seeds the stepping routine; `--every 0.02` adds the nearest object's speed
+//! and its contacts, by link and force, every 0.02 s of the first second of the close). Each
+//! trial's line gives its failure and the target in the closing frame: its long axis off the
+//! closing axis, its centre along and across that axis from the TCP.
 
 use super::flags::Flags;
 
@@ -113,6 +116,19 @@ pub fn run(a: &[String], flags: &Flags) {
                 if flags.var("record").is_ok() {
                     println!("{:?}", out.record);
                 }
+                // the target in the closing frame: its long axis off the closing axis, its
+                // centre along and across the closing axis from the TCP
+                let axis = glam::Vec2::from_angle(plan.yaw);
+                let d = (nearest.position - plan.position).truncate();
+                let long = if nearest.footprint.x >= nearest.footprint.y { nearest.yaw } else { nearest.yaw + std::f32::consts::FRAC_PI_2 };
+                let off = (long - plan.yaw).rem_euclid(std::f32::consts::PI).to_degrees();
+                println!(
+                    "trial {trial}: {:?} long-axis {off:.0} deg along {:.3} across {:.3} dz {:.3}",
+                    out.record.failure,
+                    d.dot(axis),
+                    d.perp_dot(axis),
+                    plan.position.z - nearest.position.z
+                );
                 println!(
                     "trial {trial}: n {} feasible {} q {} tg {:.2} z {:.3} yaw {:.2} open {:.3}",
                     obs.objects.len(),
@@ -165,6 +181,36 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
         world.hand.step_close(scenarios::hands::SteppingRoutine::default(), flags.var("stepseed").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap();
     } else {
         world.hand.close(Some(plan.force)).unwrap();
+    }
+    // --every S: the hand's contacts with the nearest object every S seconds of the close
+    if let Ok(every) = flags.var("every") {
+        let every: f64 = every.parse().unwrap();
+        let objs = world.objects().to_vec();
+        let nearest = *objs
+            .iter()
+            .min_by(|&&a, &&b| {
+                (world.state.body_position(world.model(), a) - obj)
+                    .truncate()
+                    .length()
+                    .total_cmp(&(world.state.body_position(world.model(), b) - obj).truncate().length())
+            })
+            .unwrap();
+        let h = world.model().settings().substep_dt();
+        for _ in 0..(1.0 / every) as usize {
+            let t = world.time();
+            world.run_until(t + every).unwrap();
+            let c = world.state.body_position(world.model(), nearest);
+            let v = world.state.body_velocity[nearest as usize];
+            let mut line =
+                format!("t={:.3} {:?} obj {:.3},{:.3},{:.3} v {:.3},{:.3},{:.3}", world.time(), world.hand.status().grip, c.x, c.y, c.z, v.x, v.y, v.z);
+            for pc in world.state.contacts().filter(|pc| pc.a == nearest || pc.b == nearest) {
+                let other = pc.other(nearest).unwrap();
+                let name = world.hand.hand().links.iter().find(|l| l.body == other).map(|l| l.name.clone()).unwrap_or_else(|| format!("body{other}"));
+                let n = if pc.a == nearest { pc.normal } else { -pc.normal };
+                line += &format!(" | {name} {:.1}N n({:.2},{:.2},{:.2})", pc.normal_impulse / h, n.x, n.y, n.z);
+            }
+            println!("{line}");
+        }
     }
     for _ in 0..(if plan.stepping { 30 } else { 10 }) {
         let t = world.time();
