@@ -221,6 +221,9 @@ fn no_speed(speed: Option<f32>, model: &str) -> Result<(), HandError> {
     }
 }
 
+/// how far off its path's turn a palm stands still [rad]
+const PALM_TURN_TOLERANCE: f32 = 1e-6;
+
 /// Sets the palm's velocity so that the TCP reaches the path's pose at `t_next`.
 fn drive_palm(model: &Model, state: &mut State, hand: &HandBodies, path: &Path, t_next: f64) {
     let dt = model.settings().dt;
@@ -229,13 +232,16 @@ fn drive_palm(model: &Model, state: &mut State, hand: &HandBodies, path: &Path, 
     let (palm_p, palm_q) = (p + q * offset, (q * turn).normalize());
     let i = hand.palm as usize;
     let com_target = palm_p + palm_q * model.body_local_com()[i];
-    // a palm within 0.1 um and 0.1 urad of its target stands still (and may let the hand's
-    // links sleep) instead of creeping at rounding-error speeds
+    // a palm within 0.1 um and 1 urad of its target stands still (and may let the hand's
+    // links sleep) instead of creeping at rounding-error speeds. A turn's tolerance is ten
+    // times a single precision quaternion's step (about 1.2e-7 rad near the identity): at
+    // 0.1 urad a palm left 0.12 urad off its yaw turned at 6e-5 rad/s for ever, a step too
+    // small to land, and kept the SoftHand-2 awake through every hold of 12 in 13
     let dp = com_target - state.body_center[i];
     let v = if dp.length() > 1e-7 { dp / dt } else { Vec3::ZERO };
     let dq = palm_q * state.body_rotation[i].inverse();
     let dq = if dq.w < 0.0 { -dq } else { dq };
     let (axis, angle) = dq.to_axis_angle();
-    let w = if angle.abs() > 1e-7 { axis * (angle / dt) } else { Vec3::ZERO };
+    let w = if angle.abs() > PALM_TURN_TOLERANCE { axis * (angle / dt) } else { Vec3::ZERO };
     state.set_body_velocity(model, hand.palm, v, w);
 }
