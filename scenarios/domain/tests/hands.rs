@@ -578,3 +578,29 @@ fn robotiq_lifts_two_balls_in_a_row_only_with_the_pads_rolling_resistance() {
     let (a, b) = robotiq_lifts_two_balls(Some(0.0), 0.0);
     assert!(a < r + 0.01 && b < r + 0.01, "point contacts let both roll out: z {a} and {b}");
 }
+
+#[test]
+fn a_hand_turned_to_any_yaw_stands_still_at_the_end_of_its_move_and_sleeps() {
+    // a palm a rounding step off its turn once kept turning at 6e-5 rad/s for ever, woke its
+    // fingers every step, and the SoftHand-2 held objects awake through every hold; the
+    // moves here are a trial's: one after the other, each turning from where the last ended
+    let yaws = [0.52f32, 2.88, -1.3, 3.14, 0.26, 6.02, -2.38, 1.79, 4.07, -0.71];
+    for model in ["robotiq_2f85", "barrett_bh8", "softhand2"] {
+        let mut scene = Scene::new(Settings { sleeping: true, ..Settings::default() }, 0.5);
+        let hand = scene.hand(model, Vec3::new(0.0, 0.0, 0.3), Quat::IDENTITY);
+        let mut sim = scene.build(hand);
+        let limits = sim.hand.params.arm_limits();
+        for (k, yaw) in yaws.into_iter().enumerate() {
+            let to = Vec3::new(0.05 * (k % 3) as f32, -0.03 * (k % 2) as f32, 0.25 + 0.01 * k as f32);
+            let (_, end) = sim.controller.move_to(to, Some(Quat::from_rotation_z(yaw)), Some(limits), sim.state.time as f32).unwrap();
+            while (sim.state.time as f32) < end {
+                sim.step();
+            }
+            sim.run(1.5);
+            let palm = sim.hand.palm as usize;
+            let (v, w) = (sim.state.body_velocity[palm], sim.state.body_angular_velocity[palm]);
+            assert!(v == Vec3::ZERO && w == Vec3::ZERO, "{model}, move {k} to yaw {yaw}: the palm still moves at {v:?} m/s, {w:?} rad/s");
+            assert_eq!(sim.state.awake_count(&sim.model), 0, "{model}, move {k} to yaw {yaw}: links awake 1.5 s after the move");
+        }
+    }
+}
