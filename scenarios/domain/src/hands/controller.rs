@@ -236,7 +236,8 @@ fn drive_palm(model: &Model, state: &mut State, hand: &HandBodies, path: &Path, 
     // links sleep) instead of creeping at rounding-error speeds. A turn's tolerance is ten
     // times a single precision quaternion's step (about 1.2e-7 rad near the identity): at
     // 0.1 urad a palm left 0.12 urad off its yaw turned at 6e-5 rad/s for ever, a step too
-    // small to land, and kept the SoftHand-2 awake through every hold of 12 in 13
+    // small to land, and woke its hand every step (a SoftHand-2's hold step cost 45.5 us
+    // instead of 19.0, `probe trial softhand2 cube_m_s surface apt 5 3`)
     let dp = com_target - state.body_center[i];
     let v = if dp.length() > 1e-7 { dp / dt } else { Vec3::ZERO };
     let dq = palm_q * state.body_rotation[i].inverse();
