@@ -36,4 +36,11 @@ impl BodyState {
     pub fn moving(v: Vec3, w: Vec3, inv_mass: f32, motion: u32) -> BodyState {
         BodyState { dq: Quat::IDENTITY, v, w, dp: Vec3::ZERO, inv_mass, motion, _pad: 0 }
     }
+
+    /// whether the body moves this step (awake dynamic, or kinematic in motion): a constraint
+    /// between two that do not has nothing to solve
+    #[inline(always)]
+    pub fn moves(&self) -> bool {
+        self.motion != BodyState::MOTION_NONE
+    }
 }

@@ -28,7 +28,7 @@ use std::time::Instant;
 use glam::{Mat3, Vec3};
 
 use crate::collide::NarrowPhase;
-use crate::model::{BodyId, BodyKind, Model};
+use crate::model::{BodyKind, Model};
 use crate::solver::contact::{self, ContactConstraint, ContactStep};
 use crate::solver::joint::{self, CouplingConstraint, JointConstraint};
 use crate::solver::rolling::{self, RollingConstraint};
@@ -80,7 +80,7 @@ pub struct Workspace {
     /// indices of the manifolds solved this step
     pub(crate) active_manifolds: Vec<u32>,
     pub(crate) joints: Vec<JointConstraint>,
-    /// per model joint, its place in `joints` this step (`u32::MAX`: not solved)
+    /// per model joint, its place in `joints` this step (`NOT_SOLVED`: none)
     pub(crate) joint_slots: Vec<u32>,
     pub(crate) couplings: Vec<CouplingConstraint>,
     pub(crate) colouring: Colouring,
@@ -146,7 +146,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     // colour order
     ws.active_manifolds.clear();
     for (k, m) in state.manifolds.iter().enumerate() {
-        if ws.bodies[m.a as usize].motion != BodyState::MOTION_NONE || ws.bodies[m.b as usize].motion != BodyState::MOTION_NONE {
+        if ws.bodies[m.a as usize].moves() || ws.bodies[m.b as usize].moves() {
             ws.active_manifolds.push(k as u32);
         }
     }
@@ -248,18 +248,18 @@ fn solve_all<const USE_BIAS: bool>(ws: &mut Workspace, contact_step: &ContactSte
 fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softness, h: f32, impulse_scale: f32) {
     ws.joints.clear();
     ws.couplings.clear();
-    let moving = |b: BodyId| ws.bodies[b as usize].motion != BodyState::MOTION_NONE;
+    // which joints are solved (any slot but `NOT_SOLVED`; numbered below)
     let mut slots = std::mem::take(&mut ws.joint_slots);
     slots.clear();
-    slots.extend(model.joints.iter().map(|j| if moving(j.body_a) || moving(j.body_b) { 0 } else { u32::MAX }));
+    slots.extend(model.joints.iter().map(|j| if ws.bodies[j.body_a as usize].moves() || ws.bodies[j.body_b as usize].moves() { 0 } else { NOT_SOLVED }));
     for c in &model.couplings {
-        if slots[c.driver as usize] != u32::MAX || slots[c.follower as usize] != u32::MAX {
+        if slots[c.driver as usize] != NOT_SOLVED || slots[c.follower as usize] != NOT_SOLVED {
             slots[c.driver as usize] = 0;
             slots[c.follower as usize] = 0;
         }
     }
     for i in 0..model.joints.len() {
-        if slots[i] == u32::MAX {
+        if slots[i] == NOT_SOLVED {
             continue;
         }
         slots[i] = ws.joints.len() as u32;
@@ -280,7 +280,7 @@ fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softne
     }
     for (i, c) in model.couplings.iter().enumerate() {
         let (driver, follower) = (slots[c.driver as usize], slots[c.follower as usize]);
-        if driver == u32::MAX {
+        if driver == NOT_SOLVED {
             continue;
         }
         ws.couplings.push(CouplingConstraint {
@@ -296,6 +296,9 @@ fn prepare_joints(model: &Model, state: &State, ws: &mut Workspace, soft: Softne
     ws.joint_slots = slots;
 }
 
+/// the slot of a joint not solved this step (`Workspace::joint_slots`)
+const NOT_SOLVED: u32 = u32::MAX;
+
 /// Joint impulses back into the state for warm starting (scaled by `to_stored`, to a contact
 /// step's sub-step), and the joint readings.
 fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32, to_stored: f32) {
@@ -310,7 +313,7 @@ fn store_joints(model: &Model, state: &mut State, ws: &Workspace, h: f32, to_sto
     }
     // a joint not solved joins two bodies at rest: it stands still where it was measured
     for (i, &slot) in ws.joint_slots.iter().enumerate() {
-        if slot == u32::MAX {
+        if slot == NOT_SOLVED {
             state.joint_velocity[i] = 0.0;
         }
     }

@@ -65,6 +65,17 @@ impl ObservedObject {
         self.position.z - self.half_extents.z
     }
 
+    /// the unit direction of its footprint's longer side in the plane (the footprint's x
+    /// where the two are equal)
+    pub fn long_axis(&self) -> glam::Vec2 {
+        let x = glam::Vec2::from_angle(self.yaw);
+        if self.footprint.x >= self.footprint.y {
+            x
+        } else {
+            x.perp()
+        }
+    }
+
     /// how far its footprint reaches from its centre along the unit `axis` in the plane [m]
     pub fn reach_along(&self, axis: glam::Vec2) -> f32 {
         let (s, c) = (axis.y * self.yaw.cos() - axis.x * self.yaw.sin(), axis.x * self.yaw.cos() + axis.y * self.yaw.sin());

@@ -269,11 +269,12 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
 /// the set standing level (`side_by_side`), then not along an elongated member's long axis
 /// (`along_a_long_axis`), then landing least deep on objects under its fingers (taking
 /// several, in steps of `LANDING_STEP`), then sweeping in the target count (a single pick
-/// always sweeps in its one). Taking several, the landing came after the count until the force-limited descent stopped crushing through what the
-/// fingers land on: since, a finger on a neighbour is a round that stops short, and the
-/// landing first held exactly two in 636 of medium_opo's 1,200 rounds against 622 (Robotiq
-/// pairs from piles 54 to 58, Barrett pairs 23 to 35; `data/sweeps/medium_opo.toml`), and in
-/// 182 against 170 of 480 with its pairs alone at seed 777.
+/// always sweeps in its one). Taking several, the landing came after the count until the
+/// force-limited descent stopped crushing through what the fingers land on: since, a finger on
+/// a neighbour is a round that stops short, and the landing first held exactly two in 636 of
+/// medium_opo's 1,200 rounds against 622 (Robotiq pairs from piles 54 to 58, Barrett pairs 23
+/// to 35; `data/sweeps/medium_opo.toml`), and in 182 against 170 of 480 with its pairs alone
+/// at seed 777.
 #[derive(Copy, Clone, PartialEq, PartialOrd)]
 struct Rank(bool, bool, bool, bool, bool, bool, f32, bool);
 
@@ -394,9 +395,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
 fn along_a_long_axis(set: &[&ObservedObject], axis: Vec2) -> bool {
     set.iter().any(|o| {
         let (long, short) = (o.footprint.x.max(o.footprint.y), o.footprint.x.min(o.footprint.y));
-        // the footprint's x runs along its yaw
-        let long_axis = if o.footprint.x >= o.footprint.y { Vec2::from_angle(o.yaw) } else { Vec2::from_angle(o.yaw).perp() };
-        long > ELONGATED * short && axis.dot(long_axis).abs() > LENGTHWISE_TURN.to_radians().cos()
+        long > ELONGATED * short && axis.dot(o.long_axis()).abs() > LENGTHWISE_TURN.to_radians().cos()
     })
 }
 

@@ -120,8 +120,7 @@ pub fn run(a: &[String], flags: &Flags) {
                 // centre along and across the closing axis from the TCP
                 let axis = glam::Vec2::from_angle(plan.yaw);
                 let d = (nearest.position - plan.position).truncate();
-                let long = if nearest.footprint.x >= nearest.footprint.y { nearest.yaw } else { nearest.yaw + std::f32::consts::FRAC_PI_2 };
-                let off = (long - plan.yaw).rem_euclid(std::f32::consts::PI).to_degrees();
+                let off = (nearest.long_axis().to_angle() - plan.yaw).rem_euclid(std::f32::consts::PI).to_degrees();
                 println!(
                     "trial {trial}: {:?} long-axis {off:.0} deg along {:.3} across {:.3} dz {:.3}",
                     out.record.failure,
@@ -153,9 +152,7 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
         world.hand.set_spread(plan.spread).unwrap();
     }
     let show = |w: &TrialWorld, label: &str| {
-        let objs = w.objects();
-        let mut all: Vec<engine::Vec3> = objs.iter().map(|&b| w.state.body_position(w.model(), b)).collect();
-        all.sort_by(|a, b| (*a - obj).truncate().length().total_cmp(&(*b - obj).truncate().length()));
+        let all: Vec<engine::Vec3> = nearest_first(w, obj).into_iter().map(|b| w.state.body_position(w.model(), b)).collect();
         let near = all[0];
         for o in all.iter().skip(1).take(2) {
             println!("   next nearest {:.3},{:.3},{:.3}", o.x, o.y, o.z);
@@ -185,16 +182,7 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
     // --every S: the hand's contacts with the nearest object every S seconds of the close
     if let Ok(every) = flags.var("every") {
         let every: f64 = every.parse().unwrap();
-        let objs = world.objects().to_vec();
-        let nearest = *objs
-            .iter()
-            .min_by(|&&a, &&b| {
-                (world.state.body_position(world.model(), a) - obj)
-                    .truncate()
-                    .length()
-                    .total_cmp(&(world.state.body_position(world.model(), b) - obj).truncate().length())
-            })
-            .unwrap();
+        let nearest = nearest_first(world, obj)[0];
         let h = world.model().settings().substep_dt();
         for _ in 0..(1.0 / every) as usize {
             let t = world.time();
@@ -219,4 +207,12 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
     }
     world.move_tcp(engine::Vec3::new(target.x, target.y, 0.2), plan.yaw - env.closing_yaw).unwrap();
     show(world, "lifted");
+}
+
+/// The scene's objects, the nearest to `at` in the plane first.
+fn nearest_first(world: &TrialWorld, at: engine::Vec3) -> Vec<engine::BodyId> {
+    let distance = |b: engine::BodyId| (world.state.body_position(world.model(), b) - at).truncate().length();
+    let mut objects = world.objects().to_vec();
+    objects.sort_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+    objects
 }

@@ -77,18 +77,19 @@ impl Scene {
             let at = |what: String| here(p.span(), format!("material_pair #{i}: {what}"));
             let a = lookup.resolve(pair.a.get_ref()).map_err(|e| here(pair.a.span(), format!("material_pair #{i}: a: {e}")))?;
             let b = lookup.resolve(pair.b.get_ref()).map_err(|e| here(pair.b.span(), format!("material_pair #{i}: b: {e}")))?;
-            if !(pair.friction.is_finite() && pair.friction >= 0.0) {
-                return Err(at(format!("friction: must be zero or positive, got {}", pair.friction)));
-            }
+            let non_negative = |field: &str, value: f32, unit: &str| {
+                if value.is_finite() && value >= 0.0 {
+                    Ok(())
+                } else {
+                    Err(at(format!("{field}: must be zero or positive{unit}, got {value}")))
+                }
+            };
+            non_negative("friction", pair.friction, "")?;
             if !(0.0..=1.0).contains(&pair.restitution) {
                 return Err(at(format!("restitution: must be in [0, 1], got {}", pair.restitution)));
             }
-            if !(pair.rolling.is_finite() && pair.rolling >= 0.0) {
-                return Err(at(format!("rolling: must be zero or positive [m], got {}", pair.rolling)));
-            }
-            if !(pair.stiffness.is_finite() && pair.stiffness >= 0.0) {
-                return Err(at(format!("stiffness: must be zero or positive [N/m], got {}", pair.stiffness)));
-            }
+            non_negative("rolling", pair.rolling, " [m]")?;
+            non_negative("stiffness", pair.stiffness, " [N/m]")?;
             material_pairs.push((
                 a,
                 b,
