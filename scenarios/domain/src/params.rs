@@ -48,6 +48,8 @@ pub struct TrialParams {
     /// the angle between the Barrett's fingers 1 and 2 in the lab routine's pre-grasp [deg]
     pub paper_spread: Option<f64>,
     pub approach: Option<Approach>,
+    /// most descents of one round
+    pub approach_tries: Option<u32>,
     /// perturb each executed grasp for datasets (`strategies::Explore`)
     pub explore: Option<bool>,
     /// exploration's standard deviation of the grasp position [m]
@@ -131,6 +133,9 @@ pub enum Setting {
     /// `push_force`), "direct" (to the planned depth, whatever it meets) or "guarded" (stops
     /// once the objects push back with the arm's `guard_force`)
     Approach,
+    /// most descents of one round: a descent stopped short of its depth backs off, and the
+    /// strategy plans again from a new look away from where it was stopped
+    ApproachTries,
     /// perturb every executed grasp (datasets): true or false
     Explore,
     /// exploration's standard deviation of the grasp position in x and y [m]
@@ -142,7 +147,7 @@ pub enum Setting {
 }
 
 impl Setting {
-    pub const ALL: [Setting; 19] = [
+    pub const ALL: [Setting; 20] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -158,6 +163,7 @@ impl Setting {
         Setting::BinDepth,
         Setting::BinWallHeight,
         Setting::Approach,
+        Setting::ApproachTries,
         Setting::Explore,
         Setting::ExplorePosition,
         Setting::ExploreYaw,
@@ -181,6 +187,7 @@ impl Setting {
             Setting::BinDepth => "bin_depth",
             Setting::BinWallHeight => "bin_wall_height",
             Setting::Approach => "approach",
+            Setting::ApproachTries => "approach_tries",
             Setting::Explore => "explore",
             Setting::ExplorePosition => "explore_position",
             Setting::ExploreYaw => "explore_yaw",
@@ -230,6 +237,9 @@ impl Setting {
             Setting::Approach => {
                 "how the arm comes down to the grasp: \"limited\" (default: the arm's force-limited descent; it presses on what the hand lands on with at most the arm's push_force, holds while the objects push back harder, and grasps where it stands once they have not given in 0.3 s), \"direct\" (to the planned depth, whatever it meets and however hard: a kinematic arm) or \"guarded\" (the arm's guarded move: it stops once the objects push the hand back up with the arm's guard_force; both forces in data/hands/*.toml)"
             }
+            Setting::ApproachTries => {
+                "most descents of one round, an integer >= 1 (default 3): a descent the objects stop short of its depth backs off to its start, looks again and comes down where the strategy now plans, away from where it was stopped, all timed in t_approach; 1: one descent, the hand closes where it was stopped (rounds: descents)"
+            }
             Setting::Explore => {
                 "true: every executed grasp is the plan with Gaussian errors on its x, y, yaw and opening, seeded per round, so datasets hold failures too (default false; rounds keep the plan in plan_x .. plan_aperture)"
             }
@@ -259,6 +269,7 @@ pub enum SettingValue {
     BinDepth(f64),
     BinWallHeight(f64),
     Approach(Approach),
+    ApproachTries(u32),
     Explore(bool),
     ExplorePosition(f64),
     ExploreYaw(f64),
@@ -283,6 +294,7 @@ impl SettingValue {
             SettingValue::BinDepth(_) => Setting::BinDepth,
             SettingValue::BinWallHeight(_) => Setting::BinWallHeight,
             SettingValue::Approach(_) => Setting::Approach,
+            SettingValue::ApproachTries(_) => Setting::ApproachTries,
             SettingValue::Explore(_) => Setting::Explore,
             SettingValue::ExplorePosition(_) => Setting::ExplorePosition,
             SettingValue::ExploreYaw(_) => Setting::ExploreYaw,
@@ -305,7 +317,7 @@ impl SettingValue {
             | SettingValue::ExplorePosition(x)
             | SettingValue::ExploreYaw(x)
             | SettingValue::ExploreOpening(x) => Some(x),
-            SettingValue::NObjects(n) | SettingValue::RoundLimit(n) => Some(n as f64),
+            SettingValue::NObjects(n) | SettingValue::RoundLimit(n) | SettingValue::ApproachTries(n) => Some(n as f64),
             SettingValue::Counting(_) | SettingValue::Observation(_) | SettingValue::Strategy(_) | SettingValue::Approach(_) | SettingValue::Explore(_) => None,
         }
     }
@@ -349,6 +361,7 @@ impl TrialParams {
             SettingValue::Strategy(w) => self.strategy = Some(w),
             SettingValue::PaperSpread(x) => self.paper_spread = Some(x),
             SettingValue::Approach(w) => self.approach = Some(w),
+            SettingValue::ApproachTries(n) => self.approach_tries = Some(n),
             SettingValue::Explore(on) => self.explore = Some(on),
             SettingValue::ExplorePosition(x) => self.explore_position = Some(x),
             SettingValue::ExploreYaw(x) => self.explore_yaw = Some(x),
@@ -376,6 +389,7 @@ impl TrialParams {
             s.bin_depth.map(SettingValue::BinDepth),
             s.bin_wall_height.map(SettingValue::BinWallHeight),
             self.approach.map(SettingValue::Approach),
+            self.approach_tries.map(SettingValue::ApproachTries),
             self.explore.map(SettingValue::Explore),
             self.explore_position.map(SettingValue::ExplorePosition),
             self.explore_yaw.map(SettingValue::ExploreYaw),
@@ -416,6 +430,7 @@ mod tests {
             SettingValue::BinDepth(0.25),
             SettingValue::BinWallHeight(0.12),
             SettingValue::Approach(Approach::Guarded),
+            SettingValue::ApproachTries(2),
             SettingValue::Explore(true),
             SettingValue::ExplorePosition(0.004),
             SettingValue::ExploreYaw(0.2),

@@ -285,6 +285,9 @@ pub struct RoundRecord {
     pub grasp_depth: f64,
     /// the largest upward force the objects put on the hand during the descent [N]
     pub approach_force: f64,
+    /// descents in the approach: more than one when a descent stopped short and the strategy
+    /// planned again (`approach_tries`)
+    pub descents: u32,
     /// the grasp as the strategy planned it, before `explore` perturbed it (the same as `x`,
     /// `y`, `yaw`, `aperture` without exploration): TCP x [m]
     pub plan_x: f64,

@@ -32,6 +32,7 @@ fn round(p: u32, q: u32, t_opo: f64, t_transfer: f64) -> RoundRecord {
         held: (0..q).collect(),
         grasp_depth: 0.0,
         approach_force: 0.0,
+        descents: 1,
         plan_x: 0.0,
         plan_y: 0.0,
         plan_yaw: 0.0,

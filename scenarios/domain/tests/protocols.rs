@@ -359,10 +359,12 @@ fn a_bounded_descent_ends_above_the_grasp_only_where_the_pile_pushes_back() {
     for trial in 0..6 {
         let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Pile, Protocol::Opo, 2, trial);
         for (k, approach) in [Approach::Direct, Approach::Limited, Approach::Guarded].into_iter().enumerate() {
-            s.params = TrialParams::of(&[SettingValue::Approach(approach)]);
+            // one descent: the hand closes where the descent ended
+            s.params = TrialParams::of(&[SettingValue::Approach(approach), SettingValue::ApproachTries(1)]);
             let r = run(&ctx, &s);
             for round in &r.round_records {
                 rounds += 1;
+                assert_eq!(round.descents, 1);
                 let short = round.grasp_depth - round.z;
                 assert!(short > -1e-3, "{approach:?}: the TCP went {:.1} mm below the planned depth", -1e3 * short);
                 let blocked = round.failure == scenarios::trial::RoundFailure::ApproachBlocked;
@@ -395,6 +397,40 @@ fn a_bounded_descent_ends_above_the_grasp_only_where_the_pile_pushes_back() {
     assert_eq!(rounds, 18);
     assert!(hardest_direct > 2.0 * push, "the direct descents met at most {hardest_direct:.0} N");
     assert!(short_of[1] > 0 && short_of[2] > 0, "descents that ended on the pile in 6 trials (force-limited, guarded): {:?}", &short_of[1..]);
+}
+
+/// A descent stopped short of its depth backs off and comes down again where the strategy
+/// plans from a new look, away from every earlier descent of the round, up to
+/// `approach_tries` descents: Robotiq pairs from the default 30-cube piles, where one descent
+/// ends on a neighbour in some trials. A round that failed in the approach used every try;
+/// every round that came down more than once came down last at least `MISS_RADIUS` (10 mm)
+/// from where its single-descent twin stopped, and took longer to approach.
+#[test]
+fn a_descent_stopped_short_comes_down_again_elsewhere() {
+    let ctx = TrialContext::new();
+    let (mut stopped, mut retried) = (0, 0);
+    for trial in 0..8 {
+        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Pile, Protocol::Opo, 2, trial);
+        s.params = TrialParams::of(&[SettingValue::ApproachTries(1)]);
+        let once = run(&ctx, &s).round_records[0].clone();
+        s.params = TrialParams::default();
+        let tried = run(&ctx, &s).round_records[0].clone();
+        assert!((1..=3).contains(&tried.descents), "{tried:?}");
+        if tried.failure == scenarios::trial::RoundFailure::ApproachBlocked {
+            assert_eq!(tried.descents, 3, "blocked with tries left: {tried:?}");
+        }
+        let once_short = once.grasp_depth - once.z > 1e-3;
+        // the same first look and plan: a first descent that reached its depth is the only one
+        assert_eq!(tried.descents > 1, once_short, "single descent {:.1} mm short; {tried:?}", 1e3 * (once.grasp_depth - once.z));
+        if once_short {
+            stopped += 1;
+            let moved = ((tried.plan_x - once.plan_x).powi(2) + (tried.plan_y - once.plan_y).powi(2)).sqrt();
+            assert!(moved >= 0.01, "came down again {:.1} mm from where it was stopped", 1e3 * moved);
+            assert!(tried.t_approach > once.t_approach, "{} s against {} s", tried.t_approach, once.t_approach);
+            retried += (tried.grasp_depth - tried.z <= 1e-3) as u32;
+        }
+    }
+    assert!(stopped > 0 && retried > 0, "of 8 trials, {stopped} first descents stopped short, {retried} later ones reached their depth");
 }
 
 /// The force-limited descent holds, rather than drives on, once the objects push back with

@@ -52,7 +52,7 @@ fn two_cubes_apart_are_pushed_together_before_the_grasp() {
         };
         let before = apart(&world);
         let mut after = None;
-        let mut relook = |w: &TrialWorld, rng: &mut Rng| {
+        let mut relook = |w: &TrialWorld, _stopped: &[glam::Vec2], rng: &mut Rng| {
             after = Some(apart(w));
             ClusterDrag.plan(&observe_bin(w, false, &settings, rng), &env, 2)
         };

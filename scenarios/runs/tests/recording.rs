@@ -184,8 +184,8 @@ fn recording_changes_no_other_table_and_gives_every_round_one_observation() {
     }
     assert!(depth_seen > 0 && poses_seen > 0);
 
-    // exploration: the explored OPO round's plan is the plain round's grasp, and its grasp
-    // differs; without exploration the two are the same. Variants: (poses, false), (poses,
+    // exploration: the explored OPO round's plan is the plain round's grasp (where both came
+    // down once), and its grasp differs; without exploration the two are the same. Variants: (poses, false), (poses,
     // true), (depth, false), (depth, true); trial ids are cell * 1e6, cells sorted by key then
     // variant, so an explored cell follows its plain twin.
     let ids = rounds.column("trial_id");
@@ -204,6 +204,10 @@ fn recording_changes_no_other_table_and_gives_every_round_one_observation() {
             let twin = id + 1_000_000;
             assert!(settings[&twin].contains("explore=true"), "{}", settings[&twin]);
             let j = row_of[&twin];
+            // a round that came down again planned again, from another look
+            if field("descents", i) != "1" || field("descents", j) != "1" {
+                continue;
+            }
             for (a, b) in pairs {
                 assert_eq!(field(a, i), field(b, j), "trial {twin}: its {b} is not the unexplored trial's {a}");
             }
@@ -211,5 +215,6 @@ fn recording_changes_no_other_table_and_gives_every_round_one_observation() {
             explored += 1;
         }
     }
-    assert!(explored >= 8, "{explored} explored OPO pairs");
+    // of 10 pairs; the rest came down again in one of the two (6 of 10 when written)
+    assert!(explored >= 5, "{explored} explored OPO pairs that came down once");
 }

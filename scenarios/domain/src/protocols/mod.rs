@@ -33,6 +33,10 @@ use crate::strategies::{self, observe, perceive, ObjectHint, ObservationKind, Ob
 use crate::trial::{Protocol, RoundRecord, TrialRecord, TrialSpec, TrialStatus};
 use recorder::Recorder;
 
+/// most descents of one round by default: a descent stopped short of its depth backs off
+/// and the strategy plans again away from where it was stopped
+pub const APPROACH_TRIES: u32 = 3;
+
 /// Settings a sweep may override, by name, with their defaults.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrialSettings {
@@ -59,6 +63,8 @@ pub struct TrialSettings {
     pub planner: Option<Planner>,
     /// how the arm comes down to the grasp
     pub approach: Approach,
+    /// most descents of one round
+    pub approach_tries: u32,
     /// the errors put on every executed grasp (`explore = true`); `None`: the plan as it is
     pub explore: Option<strategies::Explore>,
 }
@@ -110,6 +116,7 @@ impl Default for TrialSettings {
             strategy: StrategyChoice::Planned,
             paper_spread: strategies::BARRETT_PAPER_SPREAD,
             approach: Approach::Limited,
+            approach_tries: APPROACH_TRIES,
             explore: None,
         }
     }
@@ -155,6 +162,9 @@ impl TrialSettings {
         }
         if let Some(approach) = params.approach {
             self.approach = approach;
+        }
+        if let Some(tries) = params.approach_tries {
+            self.approach_tries = tries;
         }
         if params.explore == Some(true) {
             let d = strategies::Explore::default();
@@ -298,6 +308,7 @@ impl TrialContext {
         let physics_before = ws.times();
         let mut world = TrialWorld::new(&model, &scene, ws, settings.time_limit);
         world.approach = settings.approach;
+        world.approach_tries = settings.approach_tries;
         world.explore = settings.explore;
         world.recorder = Recorder::new(spec.record);
         world.seed = spec.seed;
@@ -414,7 +425,10 @@ fn run_opo(
         return Ok(TrialStatus::Infeasible);
     };
     let rim = world.shared.layout.source.wall_height;
-    let mut relook = |world: &TrialWorld, rng: &mut Rng| plan_round(world, strategy.as_ref(), env, p, settings, rng);
+    let mut relook = |world: &TrialWorld, stopped: &[glam::Vec2], rng: &mut Rng| {
+        let observation = observe_round(world, false, stopped, settings, rng);
+        world.plan(strategy.as_ref(), &observation, env, p)
+    };
     let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting, rng, &mut relook)?;
     record.q = outcome.record.q;
     record.success = outcome.record.q == p;
@@ -470,8 +484,9 @@ fn run_transfers(
             return Ok(TrialStatus::Infeasible);
         };
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
-        let mut relook = |world: &TrialWorld, rng: &mut Rng| {
-            let observation = observe_round(world, returning, &missed, settings, rng);
+        let mut relook = |world: &TrialWorld, stopped: &[glam::Vec2], rng: &mut Rng| {
+            let avoid: Vec<glam::Vec2> = missed.iter().chain(stopped).copied().collect();
+            let observation = observe_round(world, returning, &avoid, settings, rng);
             world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p)
         };
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;

@@ -48,13 +48,18 @@ pub fn opening_for(env: &HandEnvelope, plan: &GraspPlan, share: f32) -> Opening 
     }
 }
 
-/// Looks at the bin again and plans the grasp; a round calls it after its plan's pushes.
-pub type Relook<'r> = dyn FnMut(&TrialWorld, &mut Rng) -> Option<GraspPlan> + 'r;
+/// Looks at the bin again and plans the grasp, ranking last the grasps centred where the
+/// round's descents so far came down (the plane points given); a round calls it after its
+/// plan's pushes and after a descent stopped short.
+pub type Relook<'r> = dyn FnMut(&TrialWorld, &[glam::Vec2], &mut Rng) -> Option<GraspPlan> + 'r;
 
 /// Runs one OPO round for `plan`, aiming at `p`, from the hand's current pose. A plan that
 /// pushes objects first pushes them during the approach (timed in `t_a`), then grasps as
 /// `relook` plans from the scene the pushes left (its own pushes dropped), or as planned
-/// when `relook` gives nothing.
+/// when `relook` gives nothing. A descent the objects stop short of its depth (the fingers
+/// landed on a neighbour) backs off to where it started and comes down again where `relook`
+/// then plans, up to the world's `approach_tries` descents, as a robot whose wrist feels the
+/// touch tries its next grasp; the hand closes after the last descent, wherever it ended.
 #[allow(clippy::too_many_arguments)]
 pub fn opo_round(
     world: &mut TrialWorld,
@@ -70,39 +75,55 @@ pub fn opo_round(
     let t0 = world.time();
     let planned = plan;
     world.phase = Phase::Approach;
-    let resolved = if plan.pushes.is_empty() {
+    let mut resolved = if plan.pushes.is_empty() {
         *plan
     } else {
         push_moves(world, env, plan.pushes.as_slice())?;
         let before = world.recorder.mark();
-        let replanned = relook(world, rng);
+        let replanned = relook(world, &[], rng);
         if replanned.is_none() {
             // the grasp is the first plan: the record keeps the look it came from
             world.recorder.restore(before);
         }
         GraspPlan { pushes: Pushes::NONE, ..replanned.unwrap_or(*plan) }
     };
-    // what the strategy planned, and what the arm does (with `explore`, the plan perturbed)
-    let unperturbed = resolved;
-    let plan = &match world.explore {
-        Some(explore) => explore.perturb(&resolved, env, world.seed, round),
-        None => resolved,
-    };
-    let target = plan.position;
-    // the TCP's yaw that lays the hand's closing axis along the plan's
-    let yaw = plan.yaw - env.closing_yaw;
-    let above = target + Vec3::new(0.0, 0.0, APPROACH_CLEARANCE + 0.02);
+    // where this round's descents came down: all but the last were stopped short
+    let mut descended_at: Vec<glam::Vec2> = Vec::new();
+    let (unperturbed, plan, yaw, descent) = loop {
+        // what the strategy planned, and what the arm does (with `explore`, the plan perturbed)
+        let unperturbed = resolved;
+        let plan = match world.explore {
+            Some(explore) => explore.perturb(&resolved, env, world.seed, round),
+            None => resolved,
+        };
+        // the TCP's yaw that lays the hand's closing axis along the plan's
+        let yaw = plan.yaw - env.closing_yaw;
+        let above = plan.position + Vec3::new(0.0, 0.0, APPROACH_CLEARANCE + 0.02);
 
-    // approach: over the grasp, open, descend
-    if env.spreads {
-        world.hand.set_spread(plan.spread)?;
-    }
-    world.hand.open(opening_for(env, plan, 1.0))?;
-    world.move_tcp(above, yaw)?;
-    world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-    // a force-limited or guarded descent presses on fingers landing on the pile with a
-    // bounded force instead of driving them into it
-    let descent = world.descend(target, yaw)?;
+        // approach: over the grasp, open, descend
+        if env.spreads {
+            world.hand.set_spread(plan.spread)?;
+        }
+        world.hand.open(opening_for(env, &plan, 1.0))?;
+        world.move_tcp(above, yaw)?;
+        world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
+        // a force-limited or guarded descent presses on fingers landing on the pile with a
+        // bounded force instead of driving them into it
+        let descent = world.descend(plan.position, yaw)?;
+        descended_at.push(unperturbed.position.truncate());
+        if !descent.landed || descended_at.len() >= world.approach_tries as usize {
+            break (unperturbed, plan, yaw, descent);
+        }
+        // stopped short: back off, look again and come down where nothing stopped it yet
+        world.move_tcp(above, yaw)?;
+        let before = world.recorder.mark();
+        match relook(world, &descended_at, rng) {
+            Some(replanned) => resolved = GraspPlan { pushes: Pushes::NONE, ..replanned },
+            None => world.recorder.restore(before),
+        }
+    };
+    let plan = &plan;
+    let target = plan.position;
     let t1 = world.time();
     let links = &world.shared.hand_bodies;
     let gripped = |world: &TrialWorld| world.object_indices(&touching_hand(&world.state, world.objects(), links));
@@ -173,6 +194,7 @@ pub fn opo_round(
         failure: stages.failure(),
         grasp_depth: descent.depth as f64,
         approach_force: descent.force as f64,
+        descents: descended_at.len() as u32,
         held: stages.after_hold,
         plan_x: unperturbed.position.x as f64,
         plan_y: unperturbed.position.y as f64,

@@ -109,7 +109,7 @@ pub fn run(a: &[String], flags: &Flags) {
             trace(&mut world, &env, &plan, plan.position, flags);
             continue;
         }
-        let mut relook = |w: &TrialWorld, rng: &mut Rng| strategy.plan(&observe_bin(w, false, &settings, rng), &env, p);
+        let mut relook = |w: &TrialWorld, _stopped: &[glam::Vec2], rng: &mut Rng| strategy.plan(&observe_bin(w, false, &settings, rng), &env, p);
         match opo_round(&mut world, &env, &plan, p, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => {
                 ok += (out.record.q == p) as u32;

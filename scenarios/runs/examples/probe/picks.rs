@@ -60,7 +60,8 @@ pub fn run(_args: &[String], flags: &Flags) {
         let mis = mis.min(std::f32::consts::FRAC_PI_2 - mis).to_degrees();
         s = format!(" mis {mis:.0}") + &s;
         let rim = model.layout.source.wall_height;
-        let mut relook = |w: &TrialWorld, rng: &mut Rng| scenarios::strategies::ClusterDrag.plan(&observe_bin(w, false, &settings, rng), &env, 1);
+        let mut relook =
+            |w: &TrialWorld, _stopped: &[glam::Vec2], rng: &mut Rng| scenarios::strategies::ClusterDrag.plan(&observe_bin(w, false, &settings, rng), &env, 1);
         let q = match opo_round(&mut world, &env, &plan, 1, 0, rim, Counting::Supported, &mut rng, &mut relook) {
             Ok(out) => out.record.q as i32,
             Err(_) => -1,

@@ -122,6 +122,8 @@ table! {
         grasp_depth: f64 ["m"] = r.grasp_depth,
         /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach; with the default `limited` approach the arm holds once it passes the arm's `push_force`, so above it only for the step of impact)
         approach_force: f64 ["N"] = r.approach_force,
+        /// descents in the approach, from 1 to the `approach_tries` setting (default 3): one the objects stopped short of its depth backs off, looks again and comes down where the strategy then plans, away from where it was stopped; the pose columns, `grasp_depth` and `approach_force` are the last descent's, `feasible` the first plan's
+        descents: u32 [""] = r.descents,
         /// the grasp as the strategy planned it, before the `explore` setting perturbed it: TCP world x (equal to `x` without exploration)
         plan_x: f64 ["m"] = r.plan_x,
         /// the planned TCP world y (equal to `y` without exploration)

@@ -59,6 +59,7 @@ pub fn parse(setting: Setting, value: &toml::Value) -> Result<SettingValue, Stri
         Setting::Observation => word::<ObservationKind>(name, value).map(SettingValue::Observation),
         Setting::Strategy => word::<StrategyChoice>(name, value).map(SettingValue::Strategy),
         Setting::Approach => word::<Approach>(name, value).map(SettingValue::Approach),
+        Setting::ApproachTries => integer(100).map(SettingValue::ApproachTries),
         Setting::Explore => match value {
             toml::Value::Boolean(on) => Ok(SettingValue::Explore(*on)),
             _ => Err(format!("{name} must be true or false, not {}", value.type_str())),

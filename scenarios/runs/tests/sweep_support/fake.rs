@@ -126,6 +126,7 @@ pub fn fake_record(spec: &TrialSpec, label: &'static str, rounds: &mut Vec<Round
             held: (0..q).collect(),
             grasp_depth: z,
             approach_force: 0.0,
+            descents: 1,
             plan_x: x,
             plan_y: y,
             plan_yaw: yaw,

@@ -111,6 +111,7 @@ impl TrialRunner for SeedRunner {
                 held: Vec::new(),
                 grasp_depth: 0.05,
                 approach_force: 0.0,
+                descents: 1,
                 plan_x: 0.0,
                 plan_y: 0.0,
                 plan_yaw: 0.0,
