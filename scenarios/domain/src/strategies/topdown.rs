@@ -16,7 +16,8 @@
 //! the fingertips allow above the floor; a plan whose pads, at that height, would meet the set
 //! above its lowest centre is infeasible.
 //!
-//! A single pick also turns the closing axis up to 15 degrees off the object's faces, shifts
+//! A single pick also turns the closing axis up to 15 degrees off the object's faces (not an
+//! elongated round object's: it closes across its long axis only), shifts
 //! the grasp centre along and across it (across by at most half the object's half width; a
 //! rounded object also by `pinch_offset`, which the Barrett prefers: it pinches it between
 //! finger 3 and one of fingers 1 and 2)
@@ -308,6 +309,18 @@ const LEVEL_SHARE: f32 = 0.5;
 /// turns of the closing axis a single pick tries, from across the object's footprint [deg]:
 /// near its faces only, since fingers closing on a box's corners ride up over it
 const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
+/// The turns a single pick of `o` tries [deg]: `SINGLE_TURNS` for a flat-faced object; for a
+/// round one only across its footprint's principal axes, since squeezed off them its curved
+/// sides lean the pads' push along its surface and it turns out between the fingers, and not
+/// along an elongated one's long axis, where the pads meet its narrow ends.
+fn single_turns(o: &ObservedObject) -> &'static [f32] {
+    if o.rounded && along_a_long_axis(&[o], Vec2::from_angle(principal_yaw(&[o]) + std::f32::consts::FRAC_PI_2)) {
+        &[0.0]
+    } else {
+        &SINGLE_TURNS
+    }
+}
+
 /// shifts of a single pick's grasp centre across the closing axis [m]
 const SINGLE_SHIFTS_ACROSS: [f32; 5] = [0.0, -0.008, 0.008, -0.016, 0.016];
 /// how far across the closing axis a single pick may shift its centre, as a share of the
@@ -341,7 +354,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         // a pinch between finger 3 and one of them holds it (`HandEnvelope::pinch_offset`)
         let pinch = if one.rounded { hand.pinch_offset } else { 0.0 };
         let mut out = Vec::new();
-        for turn in both_ways(hand, &SINGLE_TURNS) {
+        for turn in both_ways(hand, single_turns(one)) {
             let yaw = base + turn.to_radians();
             let (lo, hi) = extent(set, one.position.truncate(), Vec2::new(yaw.cos(), yaw.sin()));
             let half_across = one.reach_along(Vec2::new(-yaw.sin(), yaw.cos()));
@@ -713,6 +726,35 @@ mod tests {
         // with only the raised pair there is no feasible plan of two
         let obs = observation(vec![low, raised]);
         assert!(!TopDown.plan(&obs, &hand, 2).unwrap().feasible);
+    }
+
+    /// An elongated round object (a lying 35 x 25 mm ellipsoid's footprint) is squeezed only
+    /// across its long axis, the Barrett's hand either way round; a cube of the same
+    /// footprint is also turned 15 degrees and closed along its long side.
+    #[test]
+    fn a_single_pick_squeezes_an_elongated_round_object_across_its_long_axis_only() {
+        let long = 20f32.to_radians();
+        let shaped = |rounded: bool| ObservedObject {
+            position: Vec3::new(0.0, 0.0, 0.0125),
+            half_extents: Vec3::new(0.0175, 0.0125, 0.0125),
+            footprint: Vec2::new(0.0175, 0.0125),
+            rounded,
+            ..cube_at(0.0, 0.0, long)
+        };
+        // the closing axis's turn off the object's long axis, folded into 0 .. 90 degrees
+        let turns = |o: &ObservedObject| -> Vec<f32> {
+            candidates(&observation(vec![*o]), &barrett(), &[o], 1)
+                .iter()
+                .map(|(c, _)| {
+                    let off = (c.plan.yaw - long).to_degrees().rem_euclid(180.0);
+                    off.min(180.0 - off)
+                })
+                .collect()
+        };
+        let ellipsoid = turns(&shaped(true));
+        assert!(ellipsoid.iter().all(|t| (t - 90.0).abs() < 1e-3), "{ellipsoid:?}");
+        let boxed = turns(&shaped(false));
+        assert!(boxed.iter().any(|t| t.abs() < 1e-3) && boxed.iter().any(|t| (t - 75.0).abs() < 1e-3), "{boxed:?}");
     }
 
     #[test]
