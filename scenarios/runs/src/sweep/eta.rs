@@ -30,25 +30,25 @@ use scenarios::trial::{CellKey, Protocol, Scenario, TrialRecord, TrialStatus};
 
 /// Seconds per unit of work of the built-in hands' baseline cells, per protocol and
 /// scenario, averaged over the `paper` preset's shapes and targets (`cargo bench --bench
-/// trials -- --project-paper`, 2026-12-22, 2 threads busy, commit 6e9d26b: joints at rest
-/// skipped, a palm that stands still). Only their ratios matter: the running estimate
+/// trials -- --project-paper`, 2026-12-22, 2 threads busy, commit 71112e1: a descent stopped
+/// short comes down again, up to 3 times). Only their ratios matter: the running estimate
 /// scales them to the machine it runs on.
 const PRIORS: [(Protocol, &str, Scenario, f64); 15] = [
-    (Protocol::Opo, "barrett_bh8", Scenario::Pile, 0.3580),
-    (Protocol::Opo, "barrett_bh8", Scenario::Surface, 0.1107),
-    (Protocol::Opo, "robotiq_2f85", Scenario::Pile, 0.1659),
-    (Protocol::Opo, "robotiq_2f85", Scenario::Surface, 0.0446),
-    (Protocol::Opo, "softhand2", Scenario::Surface, 0.1540),
-    (Protocol::Apt, "barrett_bh8", Scenario::Pile, 2.1615),
-    (Protocol::Apt, "barrett_bh8", Scenario::Surface, 0.6939),
-    (Protocol::Apt, "robotiq_2f85", Scenario::Pile, 0.2056),
-    (Protocol::Apt, "robotiq_2f85", Scenario::Surface, 0.1207),
-    (Protocol::Apt, "softhand2", Scenario::Surface, 0.8900),
-    (Protocol::Pta, "barrett_bh8", Scenario::Pile, 0.6160),
-    (Protocol::Pta, "barrett_bh8", Scenario::Surface, 0.4918),
-    (Protocol::Pta, "robotiq_2f85", Scenario::Pile, 0.3095),
-    (Protocol::Pta, "robotiq_2f85", Scenario::Surface, 0.1498),
-    (Protocol::Pta, "softhand2", Scenario::Surface, 0.9083),
+    (Protocol::Opo, "barrett_bh8", Scenario::Pile, 0.4051),
+    (Protocol::Opo, "barrett_bh8", Scenario::Surface, 0.1106),
+    (Protocol::Opo, "robotiq_2f85", Scenario::Pile, 0.2180),
+    (Protocol::Opo, "robotiq_2f85", Scenario::Surface, 0.0384),
+    (Protocol::Opo, "softhand2", Scenario::Surface, 0.1457),
+    (Protocol::Apt, "barrett_bh8", Scenario::Pile, 2.5077),
+    (Protocol::Apt, "barrett_bh8", Scenario::Surface, 0.7275),
+    (Protocol::Apt, "robotiq_2f85", Scenario::Pile, 0.2143),
+    (Protocol::Apt, "robotiq_2f85", Scenario::Surface, 0.1070),
+    (Protocol::Apt, "softhand2", Scenario::Surface, 0.9190),
+    (Protocol::Pta, "barrett_bh8", Scenario::Pile, 0.6520),
+    (Protocol::Pta, "barrett_bh8", Scenario::Surface, 0.5475),
+    (Protocol::Pta, "robotiq_2f85", Scenario::Pile, 0.2427),
+    (Protocol::Pta, "robotiq_2f85", Scenario::Surface, 0.1210),
+    (Protocol::Pta, "softhand2", Scenario::Surface, 0.8048),
 ];
 
 /// The prior seconds per unit of a group, if the table has it.
