@@ -496,7 +496,8 @@ fn run_transfers(
         outcome.record.t_transfer = transfer(world, to_centre, to.wall_height.max(from.wall_height), home)?;
         outcome.record.returning = returning;
         if outcome.held.is_empty() {
-            missed.push(plan.position.truncate());
+            // where the hand closed: the last descent's plan, not the round's first
+            missed.push(glam::Vec2::new(outcome.record.plan_x as f32, outcome.record.plan_y as f32));
         }
         if returning {
             record.returned += outcome.record.q;
