@@ -114,7 +114,7 @@ table! {
         pushes: u32 [""] = r.pushes,
         /// the round returned excess objects from the target bin (APT)
         returning: bool [""] = r.returning,
-        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p held, and the hand came down on objects: they stopped the descent above the grasp depth, the default force-limited one at the arm's `push_force` or a guarded one at its `guard_force`, or pushed a direct one back up with more than the `guard_force`), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
+        /// why the round did not hold exactly p: `none`, `approach_blocked` (fewer than p held, and the hand came down on objects: they stopped its last descent, after `descents` tries, above the grasp depth, the default force-limited one at the arm's `push_force` or a guarded one at its `guard_force`, or pushed a direct one back up with more than the `guard_force`), `closed_on_nothing` (the fingers pressed on no object), `squeezed_out` (an object the fingers pressed on while closing had left by the end of the close), `too_few` (the close gripped fewer than p, none lost), `dropped_in_lift`, `dropped_in_hold`, `extra_objects` (more than p held)
         failure: &'static str [""] = r.failure.name(),
         /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
         held: Vec<u32> [""] = r.held.clone(),
