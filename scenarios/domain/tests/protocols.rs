@@ -433,6 +433,27 @@ fn a_descent_stopped_short_comes_down_again_elsewhere() {
     assert!(stopped > 0 && retried > 0, "of 8 trials, {stopped} first descents stopped short, {retried} later ones reached their depth");
 }
 
+/// Coming down again where a descent stopped short is what takes the Robotiq's pairs from
+/// the default 30-object piles: over these 40 trials, with one descent and with the default
+/// three, cubes held exactly two in 18 and 28 when written, balls in 22 and 31.
+#[test]
+fn a_parallel_gripper_takes_more_pairs_from_a_pile_when_it_comes_down_again() {
+    let ctx = TrialContext::new();
+    for (object, gain) in [("cube_m_s", 6), ("sphere_m_s", 5)] {
+        let held = |tries: &[SettingValue]| {
+            (0..40)
+                .filter(|&t| {
+                    let mut s = spec("robotiq_2f85", object, Scenario::Pile, Protocol::Opo, 2, t);
+                    s.params = TrialParams::of(tries);
+                    run(&ctx, &s).success
+                })
+                .count()
+        };
+        let (once, again) = (held(&[SettingValue::ApproachTries(1)]), held(&[]));
+        assert!(again >= once + gain, "{object}: exactly two in {once} of 40 with one descent, {again} with three");
+    }
+}
+
 /// The force-limited descent holds, rather than drives on, once the objects push back with
 /// more than the arm's push force. The Robotiq, opened to 20 mm over a lone 35 mm cube, comes
 /// down to a depth that would put its pads' lower edges 10 mm into the cube's top face: both
