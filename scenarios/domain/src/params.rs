@@ -238,7 +238,7 @@ impl Setting {
                 "how the arm comes down to the grasp: \"limited\" (default: the arm's force-limited descent; it presses on what the hand lands on with at most the arm's push_force, holds while the objects push back harder, and grasps where it stands once they have not given in 0.3 s), \"direct\" (to the planned depth, whatever it meets and however hard: a kinematic arm) or \"guarded\" (the arm's guarded move: it stops once the objects push the hand back up with the arm's guard_force; both forces in data/hands/*.toml)"
             }
             Setting::ApproachTries => {
-                "most descents of one round, an integer >= 1 (default 3): a descent the objects stop short of its depth backs off to its start, looks again and comes down where the strategy now plans, away from where it was stopped, all timed in t_approach; 1: one descent, the hand closes where it was stopped (rounds: descents)"
+                "most descents of one round, an integer from 1 to 100 (default 3): a descent the objects stop short of its depth backs off to its start, looks again and comes down where the strategy now plans, away from where it was stopped, all timed in t_approach; 1: one descent, the hand closes where it was stopped (rounds: descents)"
             }
             Setting::Explore => {
                 "true: every executed grasp is the plan with Gaussian errors on its x, y, yaw and opening, seeded per round, so datasets hold failures too (default false; rounds keep the plan in plan_x .. plan_aperture)"
