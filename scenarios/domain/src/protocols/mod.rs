@@ -397,16 +397,20 @@ fn look(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &m
     (observation, camera, image)
 }
 
-/// Plans an OPO round over the source bin.
+/// Plans an OPO round from a new look over the source (or target) bin, ranking last the
+/// grasps centred at `avoid` (`observe_round`).
+#[allow(clippy::too_many_arguments)]
 fn plan_round(
     world: &TrialWorld,
     strategy: &dyn Strategy,
     env: &strategies::HandEnvelope,
     p: u32,
+    from_target: bool,
+    avoid: &[glam::Vec2],
     settings: &TrialSettings,
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
-    let observation = observe_bin(world, false, settings, rng);
+    let observation = observe_round(world, from_target, avoid, settings, rng);
     world.plan(strategy, &observation, env, p)
 }
 
@@ -421,14 +425,11 @@ fn run_opo(
     let p = spec.cell.target.max(1);
     let strategy = settings.strategy_for(env, p);
     record.strategy = strategy.name();
-    let Some(plan) = plan_round(world, strategy.as_ref(), env, p, settings, rng) else {
+    let Some(plan) = plan_round(world, strategy.as_ref(), env, p, false, &[], settings, rng) else {
         return Ok(TrialStatus::Infeasible);
     };
     let rim = world.shared.layout.source.wall_height;
-    let mut relook = |world: &TrialWorld, stopped: &[glam::Vec2], rng: &mut Rng| {
-        let observation = observe_round(world, false, stopped, settings, rng);
-        world.plan(strategy.as_ref(), &observation, env, p)
-    };
+    let mut relook = |world: &TrialWorld, stopped: &[glam::Vec2], rng: &mut Rng| plan_round(world, strategy.as_ref(), env, p, false, stopped, settings, rng);
     let outcome = opo_round(world, env, &plan, p, 0, rim, settings.counting, rng, &mut relook)?;
     record.q = outcome.record.q;
     record.success = outcome.record.q == p;
@@ -486,8 +487,7 @@ fn run_transfers(
         let (from, to) = if returning { (&layout.target, &layout.source) } else { (&layout.source, &layout.target) };
         let mut relook = |world: &TrialWorld, stopped: &[glam::Vec2], rng: &mut Rng| {
             let avoid: Vec<glam::Vec2> = missed.iter().chain(stopped).copied().collect();
-            let observation = observe_round(world, returning, &avoid, settings, rng);
-            world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p)
+            plan_round(world, settings.strategy_for(env, p).as_ref(), env, p, returning, &avoid, settings, rng)
         };
         let mut outcome = opo_round(world, env, &plan, p, round, from.wall_height, settings.counting, rng, &mut relook)?;
         // an empty hand has nothing to carry: it lets go and goes home (still timed as the
@@ -523,16 +523,16 @@ fn drop_spot(bin: &crate::scenes::BinDef, round: u32) -> glam::Vec2 {
     bin.centre + bin.inner * glam::Vec2::new(x, y)
 }
 
-/// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the
-/// strategy judges feasible, or feasible after the pushes it plans, else a single pick (its
-/// best plan, feasible or not). One observation serves every candidate p, as one camera shot
-/// would.
-/// What a transfer round sees: the bin as `observe_bin` does, and where this trial's earlier
-/// rounds missed.
+/// What a round sees: the bin as `observe_bin` does, and where the trial's earlier rounds
+/// closed on nothing or the round's descents were stopped (`missed`).
 fn observe_round(world: &TrialWorld, from_target: bool, missed: &[glam::Vec2], settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
     strategies::Observation { missed: missed.to_vec(), ..observe_bin(world, from_target, settings, rng) }
 }
 
+/// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the
+/// strategy judges feasible, or feasible after the pushes it plans, else a single pick (its
+/// best plan, feasible or not). One observation serves every candidate p, as one camera shot
+/// would.
 fn choose_round(
     world: &TrialWorld,
     env: &strategies::HandEnvelope,

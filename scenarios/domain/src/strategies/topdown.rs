@@ -314,7 +314,7 @@ const SINGLE_TURNS: [f32; 6] = [0.0, -15.0, 15.0, 90.0, 75.0, 105.0];
 /// sides lean the pads' push along its surface and it turns out between the fingers, and not
 /// along an elongated one's long axis, where the pads meet its narrow ends.
 fn single_turns(o: &ObservedObject) -> &'static [f32] {
-    if o.rounded && along_a_long_axis(&[o], Vec2::from_angle(principal_yaw(&[o]) + std::f32::consts::FRAC_PI_2)) {
+    if o.rounded && elongated(o) {
         &[0.0]
     } else {
         &SINGLE_TURNS
@@ -406,10 +406,12 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
 /// `trials = 40`): ellipsoids from surfaces 25 to 37, from piles 23 to 25; cones 24 to 25 and
 /// 15 to 14.
 fn along_a_long_axis(set: &[&ObservedObject], axis: Vec2) -> bool {
-    set.iter().any(|o| {
-        let (long, short) = (o.footprint.x.max(o.footprint.y), o.footprint.x.min(o.footprint.y));
-        long > ELONGATED * short && axis.dot(o.long_axis()).abs() > LENGTHWISE_TURN.to_radians().cos()
-    })
+    set.iter().any(|o| elongated(o) && axis.dot(o.long_axis()).abs() > LENGTHWISE_TURN.to_radians().cos())
+}
+
+/// Whether `o`'s footprint is `ELONGATED` times longer than wide.
+fn elongated(o: &ObservedObject) -> bool {
+    o.footprint.max_element() > ELONGATED * o.footprint.min_element()
 }
 
 /// a footprint this many times longer than wide is elongated
