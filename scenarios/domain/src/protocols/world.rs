@@ -193,8 +193,9 @@ pub struct TrialWorld<'a> {
     pub plan_wall: Cell<f64>,
     /// how the arm comes down to a grasp (`approach` setting)
     pub approach: Approach,
-    /// most descents of one round (`approach_tries` setting): one stopped short of its depth
-    /// backs off and the strategy plans again from a new look
+    /// most descents of one round (`approach_tries` setting; a world built directly takes the
+    /// trials' default, so a probe's rounds come down as a sweep's do): one stopped short of
+    /// its depth backs off and the strategy plans again from a new look
     pub approach_tries: u32,
     /// while `Some`, every object a hand link presses on in any step is added (sorted): what
     /// the fingers met during a close
@@ -226,7 +227,7 @@ impl<'a> TrialWorld<'a> {
             observe_wall: Cell::new(0.0),
             plan_wall: Cell::new(0.0),
             approach: Approach::default(),
-            approach_tries: 1,
+            approach_tries: super::APPROACH_TRIES,
             touched: None,
             seed: 0,
             explore: None,
