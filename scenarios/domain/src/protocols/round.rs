@@ -79,13 +79,7 @@ pub fn opo_round(
         *plan
     } else {
         push_moves(world, env, plan.pushes.as_slice())?;
-        let before = world.recorder.mark();
-        let replanned = relook(world, &[], rng);
-        if replanned.is_none() {
-            // the grasp is the first plan: the record keeps the look it came from
-            world.recorder.restore(before);
-        }
-        GraspPlan { pushes: Pushes::NONE, ..replanned.unwrap_or(*plan) }
+        relook_kept(world, relook, &[], rng).unwrap_or(*plan)
     };
     // where this round's descents came down: all but the last were stopped short
     let mut descended_at: Vec<glam::Vec2> = Vec::new();
@@ -116,10 +110,8 @@ pub fn opo_round(
         }
         // stopped short: back off, look again and come down where nothing stopped it yet
         world.move_tcp(above, yaw)?;
-        let before = world.recorder.mark();
-        match relook(world, &descended_at, rng) {
-            Some(replanned) => resolved = GraspPlan { pushes: Pushes::NONE, ..replanned },
-            None => world.recorder.restore(before),
+        if let Some(replanned) = relook_kept(world, relook, &descended_at, rng) {
+            resolved = replanned;
         }
     };
     let plan = &plan;
@@ -203,6 +195,17 @@ pub fn opo_round(
         observation: super::recorder::Recorder::round_observation(world),
     };
     Ok(RoundOutcome { record, held: in_hand })
+}
+
+/// `relook`'s plan, its pushes dropped (a round pushes once). When it plans nothing the grasp
+/// stays the one planned before, and the record keeps the look that came from.
+fn relook_kept(world: &mut TrialWorld, relook: &mut Relook, avoid: &[glam::Vec2], rng: &mut Rng) -> Option<GraspPlan> {
+    let before = world.recorder.mark();
+    let replanned = relook(world, avoid, rng);
+    if replanned.is_none() {
+        world.recorder.restore(before);
+    }
+    replanned.map(|plan| GraspPlan { pushes: Pushes::NONE, ..plan })
 }
 
 /// Pushes with the closed hand, from its current pose; ends clear above the last push.
