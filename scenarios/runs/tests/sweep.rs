@@ -388,3 +388,21 @@ fn the_shipped_sweep_files_read_and_validate() {
     }
     assert!(seen >= 1, "no sweep files in {}", dir.display());
 }
+
+/// `data/sweeps/baselines_opo.toml`, whose report is `data/results/baselines_opo.md`, is the
+/// OPO half of the `baselines` preset: the same seed, trials and grid, so its trials are the
+/// preset's (a trial's seeds come from the sweep's seed, its cell and its index).
+#[test]
+fn the_baselines_opo_sweep_is_the_presets_opo_half() {
+    use scenarios::trial::Protocol;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/sweeps/baselines_opo.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let half = runs::sweep::Sweep::from_toml("baselines_opo.toml", &text).unwrap();
+    let preset = runs::sweep::presets::preset("baselines").unwrap();
+    assert_eq!((half.seed, half.trials), (preset.seed, preset.trials));
+    assert_eq!((&half.hands, &half.objects, &half.scenarios), (&preset.hands, &preset.objects, &preset.scenarios));
+    let opo = |s: &runs::sweep::Sweep| -> Vec<u32> { s.protocols.iter().filter(|p| p.kind == Protocol::Opo).flat_map(|p| p.targets.clone()).collect() };
+    assert_eq!(opo(&half), opo(&preset));
+    assert!(half.protocols.iter().all(|p| p.kind == Protocol::Opo), "{:?}", half.protocols);
+    assert!(half.overrides.is_empty() && preset.overrides.is_empty());
+}
