@@ -389,20 +389,44 @@ fn the_shipped_sweep_files_read_and_validate() {
     assert!(seen >= 1, "no sweep files in {}", dir.display());
 }
 
+/// A shipped sweep file and the `baselines` preset it is a part of.
+fn baselines_part(file: &str) -> (runs::sweep::Sweep, runs::sweep::Sweep) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/sweeps").join(file);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let part = runs::sweep::Sweep::from_toml(file, &text).unwrap();
+    let preset = runs::sweep::presets::preset("baselines").unwrap();
+    // a trial's seeds come from the sweep's seed, its cell and its index, so the same seed and
+    // cells give the preset's trials
+    assert_eq!((part.seed, part.trials), (preset.seed, preset.trials));
+    assert_eq!((&part.hands, &part.scenarios), (&preset.hands, &preset.scenarios));
+    assert!(part.objects.iter().all(|o| preset.objects.contains(o)), "{:?}", part.objects);
+    assert!(part.overrides.is_empty() && preset.overrides.is_empty());
+    (part, preset)
+}
+
+fn targets(sweep: &runs::sweep::Sweep, kind: scenarios::trial::Protocol) -> Vec<u32> {
+    sweep.protocols.iter().filter(|p| p.kind == kind).flat_map(|p| p.targets.clone()).collect()
+}
+
 /// `data/sweeps/baselines_opo.toml`, whose report is `data/results/baselines_opo.md`, is the
-/// OPO half of the `baselines` preset: the same seed, trials and grid, so its trials are the
-/// preset's (a trial's seeds come from the sweep's seed, its cell and its index).
+/// OPO half of the `baselines` preset: its whole grid, OPO only.
 #[test]
 fn the_baselines_opo_sweep_is_the_presets_opo_half() {
     use scenarios::trial::Protocol;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/sweeps/baselines_opo.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let half = runs::sweep::Sweep::from_toml("baselines_opo.toml", &text).unwrap();
-    let preset = runs::sweep::presets::preset("baselines").unwrap();
-    assert_eq!((half.seed, half.trials), (preset.seed, preset.trials));
-    assert_eq!((&half.hands, &half.objects, &half.scenarios), (&preset.hands, &preset.objects, &preset.scenarios));
-    let opo = |s: &runs::sweep::Sweep| -> Vec<u32> { s.protocols.iter().filter(|p| p.kind == Protocol::Opo).flat_map(|p| p.targets.clone()).collect() };
-    assert_eq!(opo(&half), opo(&preset));
+    let (half, preset) = baselines_part("baselines_opo.toml");
+    assert_eq!(half.objects, preset.objects);
+    assert_eq!(targets(&half, Protocol::Opo), targets(&preset, Protocol::Opo));
     assert!(half.protocols.iter().all(|p| p.kind == Protocol::Opo), "{:?}", half.protocols);
-    assert!(half.overrides.is_empty() && preset.overrides.is_empty());
+}
+
+/// `data/sweeps/baselines_apt.toml` (`data/results/baselines_apt.md`) holds the preset's APT
+/// cells for the objects the acceptance names, with the calibration CGPU needs.
+#[test]
+fn the_baselines_apt_sweep_is_the_presets_apt_cells_for_cubes_and_spheres() {
+    use scenarios::trial::Protocol;
+    let (part, preset) = baselines_part("baselines_apt.toml");
+    assert_eq!(part.objects, ["cube_m_s", "sphere_m_s"]);
+    assert!(part.calibrate && preset.calibrate);
+    assert_eq!(targets(&part, Protocol::Apt), targets(&preset, Protocol::Apt));
+    assert!(part.protocols.iter().all(|p| p.kind == Protocol::Apt), "{:?}", part.protocols);
 }
