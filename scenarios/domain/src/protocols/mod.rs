@@ -496,8 +496,8 @@ fn run_transfers(
         outcome.record.t_transfer = transfer(world, to_centre, to.wall_height.max(from.wall_height), home)?;
         outcome.record.returning = returning;
         if outcome.held.is_empty() {
-            // where the hand closed: the last descent's plan, not the round's first
-            missed.push(glam::Vec2::new(outcome.record.plan_x as f32, outcome.record.plan_y as f32));
+            // where the hand closed, not where the round's first descent came down
+            missed.push(outcome.closed_at);
         }
         if returning {
             record.returned += outcome.record.q;

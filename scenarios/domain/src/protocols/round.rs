@@ -35,6 +35,8 @@ pub struct RoundOutcome {
     pub record: RoundRecord,
     /// the objects in the hand after the hold
     pub held: Vec<BodyId>,
+    /// where the hand closed: the last descent's plan (before `explore`'s errors) [m]
+    pub closed_at: glam::Vec2,
 }
 
 /// The opening a plan commands the hand to, `share` of the plan's width (1 before the grasp,
@@ -194,7 +196,7 @@ pub fn opo_round(
         plan_aperture: aperture(&unperturbed),
         observation: super::recorder::Recorder::round_observation(world),
     };
-    Ok(RoundOutcome { record, held: in_hand })
+    Ok(RoundOutcome { record, held: in_hand, closed_at: unperturbed.position.truncate() })
 }
 
 /// `relook`'s plan, its pushes dropped (a round pushes once). When it plans nothing the grasp
