@@ -162,10 +162,19 @@ fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32,
     let across = Vec2::new(-axis.y, axis.x);
     let lowest = centre.z - hand.reach_below_at(opening);
     let inner = 0.5 * opening;
+    let widest = hand.far_half_width.max(hand.outer_half_width);
     obs.objects
         .iter()
         .filter_map(|o| {
             let d = (o.position - centre).truncate();
+            // an object out of the footprint's reach whichever way it is turned is passed
+            // over before its reaches (two sines and cosines): a plan looks at every object
+            // for each of its hundreds of candidates. The margin keeps the cut clear of
+            // rounding, so it passes over only what the test below would reject.
+            let reach = o.footprint.x + o.footprint.y + CULL_MARGIN;
+            if d.dot(axis).abs() > inner + hand.outer_reach + reach || d.dot(across).abs() > widest + reach {
+                return None;
+            }
             let (r_along, r_across) = (o.reach_along(axis), o.reach_along(across));
             let along = d.dot(axis).abs();
             let near = (along - r_along).max(inner);
@@ -179,6 +188,9 @@ fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32,
         })
         .fold(0.0, f32::max)
 }
+
+/// how far past an object's largest reach `landing_depth` still looks at it [m]
+const CULL_MARGIN: f32 = 1e-4;
 
 /// The closing axis for `set`: across the footprint of a single object (along its shorter
 /// side), else along the set's principal direction in the plane [rad].

@@ -171,8 +171,10 @@ fn trace(world: &mut TrialWorld, env: &scenarios::strategies::HandEnvelope, plan
     world.move_tcp(target + engine::Vec3::new(0.0, 0.0, 0.1), plan.yaw - env.closing_yaw).unwrap();
     world.until_grip(3.0, |g| g != Grip::Opening).unwrap();
     show(world, "above");
-    world.move_tcp(target, plan.yaw - env.closing_yaw).unwrap();
+    // the descent the rounds make (the trial's `approach`)
+    let descent = world.descend(target, plan.yaw - env.closing_yaw).unwrap();
     show(world, "at grasp");
+    println!("   descent: depth {:.3} force {:.0} N landed {}", descent.depth, descent.force, descent.landed);
     println!("   tcp {:.3} {:.3} {:.3} tcp yaw {:.2}", target.x, target.y, target.z, plan.yaw - env.closing_yaw);
     if plan.stepping {
         world.hand.step_close(scenarios::hands::SteppingRoutine::default(), flags.var("stepseed").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap();
