@@ -20,7 +20,9 @@
 //!
 //! To take `k` objects the planner clusters the objects in the plane into groups of `k`
 //! (each object with its `k - 1` nearest: the greedy form of constrained k-means), and for
-//! each cluster tries the hand's yaw in 15 degree steps and the TCP slid along the fingers;
+//! each cluster tries the hand's yaw in 15 degree steps and the TCP slid along the fingers
+//! (when none of those clears the walls, slid further, so that the fingers rake a cluster
+//! of objects that do not roll back from the wall it lies by, `RAKES`);
 //! a plan is feasible when the sweep covers exactly the cluster and touches no other object
 //! (SPEC) and the footprint is clear of the walls. When no plan is feasible and `k` > 1, it
 //! pushes the tightest cluster it can together, up to three pushes with the closed hand
@@ -65,6 +67,17 @@ const PRECLOSE: f32 = 0.35;
 /// Where along the fingers (TCP y) a cluster's centre may sit: at the pinch, or further out
 /// under the fingers, which rake it back [m].
 const SLIDES: [f32; 4] = [0.0, 0.02, 0.04, 0.06];
+/// Slides further out under the fingers, for a cluster by a wall: the fingertips come down
+/// between it and the wall, and the closing fingers rake it back to the thumb, away from the
+/// wall. Tried only when no plan at `SLIDES` clears the walls (over a cluster or near it, the
+/// hand's 0.2 m length strikes a wall wherever the cluster lies within about 0.1 m of one
+/// along the fingers), and not for objects that roll. Once the clear objects are gone, that is
+/// what an APT trial meets: `data/sweeps/baselines_apt.toml`'s cube cells on the default
+/// 12-cube surfaces took 7.45 rounds on average at N_target 5 instead of 13.45 (none at the
+/// round limit instead of 2 of 20) and held ten in 14 of 20 trials at N_target 10 instead of 2
+/// (26.2 rounds instead of 34.45); single picks, and every cell of
+/// `data/sweeps/medium_opo.toml`, unchanged [m].
+const RAKES: [f32; 2] = [0.075, 0.09];
 /// The hand's yaws a plan tries, evenly over the turn: at pre-close 0.3, 24 held one in 165
 /// of the 180 picks, 12 in 162.
 const YAWS: usize = 24;
@@ -131,20 +144,32 @@ fn grasp(obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
     if obs.objects.len() < k {
         return None;
     }
+    let sets = clusters(&obs.objects, k);
     let mut best: Option<(Rank, GraspPlan)> = None;
-    for set in clusters(&obs.objects, k) {
-        let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
-        let lowest = if set.iter().any(|&i| obs.objects[i].rounded) { cage_height(obs, &set) } else { LOWEST_TCP };
-        let spread = spread_of(obs, &set);
-        for step in 0..YAWS {
-            // the direction the fingers point, world frame
-            let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
-            for slide in SLIDES {
-                let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32, lowest);
-                let room = room_around(obs, &set, plan.position.truncate(), yaw);
-                let rank = rank(obs, &plan, walls, room, spread, k as u32);
-                if best.as_ref().is_none_or(|(b, _)| rank > *b) {
-                    best = Some((rank, plan));
+    // the far slides only when no plan at the near ones clears the walls, and not for objects
+    // that roll: caged, not raked, they would roll ahead of the fingertips
+    for (raked, slides) in [(false, &SLIDES[..]), (true, &RAKES[..])] {
+        if raked && best.as_ref().is_some_and(|(b, _)| b.2) {
+            break;
+        }
+        for set in &sets {
+            let rolls = set.iter().any(|&i| obs.objects[i].rounded);
+            if raked && rolls {
+                continue;
+            }
+            let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
+            let lowest = if rolls { cage_height(obs, set) } else { LOWEST_TCP };
+            let spread = spread_of(obs, set);
+            for step in 0..YAWS {
+                // the direction the fingers point, world frame
+                let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
+                for &slide in slides {
+                    let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32, lowest);
+                    let room = room_around(obs, set, plan.position.truncate(), yaw);
+                    let rank = rank(obs, &plan, walls, room, spread, k as u32);
+                    if best.as_ref().is_none_or(|(b, _)| rank > *b) {
+                        best = Some((rank, plan));
+                    }
                 }
             }
         }
@@ -312,6 +337,26 @@ mod tests {
         // one of them alone is feasible (the other lies outside the sweep)
         let one = ClusterDrag.plan(&observation(vec![cube(-0.05, 0.0), cube(0.12, -0.07)]), &env, 1).unwrap();
         assert!(one.feasible && one.predicted == 1, "{one:?}");
+    }
+
+    /// A cube 5 mm from the bin's short wall: no plan over it or a little off it clears the
+    /// walls (the hand is 0.2 m long and 0.08 m wide), so the fingers come down between it and
+    /// the wall and rake it back; a ball there is not raked, since it would roll ahead.
+    #[test]
+    fn a_cube_by_a_wall_is_raked_away_from_it_and_a_ball_is_not() {
+        let env = softhand();
+        let by_wall = cube(-0.1275, 0.0);
+        let plan = ClusterDrag.plan(&observation(vec![by_wall.clone()]), &env, 1).unwrap();
+        assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
+        assert_eq!(wall_overshoot(&observation(vec![]), FOOTPRINT, plan.position.truncate(), plan.yaw), 0.0);
+        // the fingers point at the wall, the TCP a rake's length out towards the bin's middle
+        let along = Vec2::new(plan.yaw.cos(), plan.yaw.sin());
+        assert!(along.dot(Vec2::NEG_X) > 0.99, "fingers along {along:?}");
+        let slide = (by_wall.position.truncate() - plan.position.truncate()).dot(along);
+        assert!(RAKES.iter().any(|&r| (slide - r).abs() < 1e-5), "cube {slide} m out along the fingers");
+        let ball = ObservedObject { rounded: true, ..by_wall };
+        let plan = ClusterDrag.plan(&observation(vec![ball]), &env, 1).unwrap();
+        assert!(!plan.feasible, "{plan:?}");
     }
 
     #[test]
