@@ -167,22 +167,23 @@ fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32,
         .iter()
         .filter_map(|o| {
             let d = (o.position - centre).truncate();
+            let (signed_along, off_axis) = (d.dot(axis), d.dot(across).abs());
+            let along = signed_along.abs();
             // an object out of the footprint's reach whichever way it is turned is passed
             // over before its reaches (two sines and cosines): a plan looks at every object
             // for each of its hundreds of candidates. The margin keeps the cut clear of
             // rounding, so it passes over only what the test below would reject.
             let reach = o.footprint.x + o.footprint.y + CULL_MARGIN;
-            if d.dot(axis).abs() > inner + hand.outer_reach + reach || d.dot(across).abs() > widest + reach {
+            if along > inner + hand.outer_reach + reach || off_axis > widest + reach {
                 return None;
             }
             let (r_along, r_across) = (o.reach_along(axis), o.reach_along(across));
-            let along = d.dot(axis).abs();
             let near = (along - r_along).max(inner);
             // an object whose centre lies between the fingers but whose side reaches out
             // under one of them is landed on as well
             let in_zone = along + r_along > inner && near < inner + hand.outer_reach;
-            let width = if d.dot(axis) > 0.0 { hand.far_half_width } else { hand.outer_half_width };
-            let side = d.dot(across).abs() < width + r_across;
+            let width = if signed_along > 0.0 { hand.far_half_width } else { hand.outer_half_width };
+            let side = off_axis < width + r_across;
             let underside = lowest + hand.outer_rise * (near - inner) / hand.outer_reach;
             (in_zone && side).then(|| o.top() - underside)
         })

@@ -146,35 +146,42 @@ fn grasp(obs: &Observation, hand: &HandEnvelope, k: u32) -> Option<GraspPlan> {
     }
     let sets = clusters(&obs.objects, k);
     let mut best: Option<(Rank, GraspPlan)> = None;
+    for set in &sets {
+        try_slides(obs, hand, set, &SLIDES, &mut best);
+    }
     // the far slides only when no plan at the near ones clears the walls, and not for objects
     // that roll: caged, not raked, they would roll ahead of the fingertips
-    for (raked, slides) in [(false, &SLIDES[..]), (true, &RAKES[..])] {
-        if raked && best.as_ref().is_some_and(|(b, _)| b.2) {
-            break;
-        }
-        for set in &sets {
-            let rolls = set.iter().any(|&i| obs.objects[i].rounded);
-            if raked && rolls {
-                continue;
-            }
-            let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
-            let lowest = if rolls { cage_height(obs, set) } else { LOWEST_TCP };
-            let spread = spread_of(obs, set);
-            for step in 0..YAWS {
-                // the direction the fingers point, world frame
-                let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
-                for &slide in slides {
-                    let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k as u32, lowest);
-                    let room = room_around(obs, set, plan.position.truncate(), yaw);
-                    let rank = rank(obs, &plan, walls, room, spread, k as u32);
-                    if best.as_ref().is_none_or(|(b, _)| rank > *b) {
-                        best = Some((rank, plan));
-                    }
-                }
-            }
+    if !best.as_ref().is_some_and(|(rank, _)| clears_walls(rank)) {
+        for set in sets.iter().filter(|set| !rolls(obs, set)) {
+            try_slides(obs, hand, set, &RAKES, &mut best);
         }
     }
     best.map(|(_, plan)| plan)
+}
+
+/// Ranks the plans for `set` at every yaw and each of `slides` into `best`.
+fn try_slides(obs: &Observation, hand: &HandEnvelope, set: &[usize], slides: &[f32], best: &mut Option<(Rank, GraspPlan)>) {
+    let k = set.len() as u32;
+    let centre = set.iter().map(|&i| obs.objects[i].position).sum::<Vec3>() / k as f32;
+    let lowest = if rolls(obs, set) { cage_height(obs, set) } else { LOWEST_TCP };
+    let spread = spread_of(obs, set);
+    for step in 0..YAWS {
+        // the direction the fingers point, world frame
+        let yaw = step as f32 * std::f32::consts::TAU / YAWS as f32;
+        for &slide in slides {
+            let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k, lowest);
+            let room = room_around(obs, set, plan.position.truncate(), yaw);
+            let rank = rank(obs, &plan, walls, room, spread, k);
+            if best.as_ref().is_none_or(|(b, _)| rank > *b) {
+                *best = Some((rank, plan));
+            }
+        }
+    }
+}
+
+/// Whether any of `set` rolls (`ObservedObject::rounded`).
+fn rolls(obs: &Observation, set: &[usize]) -> bool {
+    set.iter().any(|&i| obs.objects[i].rounded)
 }
 
 /// How far the farthest of `set` lies from their centre in the plane [m].
@@ -194,6 +201,11 @@ fn rank(obs: &Observation, plan: &GraspPlan, walls: bool, room: f32, spread: f32
     let missed = obs.missed_at(plan.position.truncate());
     let off = -(plan.predicted as i32 - k as i32).abs();
     (!missed, plan.feasible, walls, off, (room * 1e4) as i32, -(spread * 1e4) as i32)
+}
+
+/// Whether a plan so ranked clears the walls.
+fn clears_walls(rank: &Rank) -> bool {
+    rank.2
 }
 
 /// How far the nearest object outside `set` stands from the sweep at (tcp, yaw): its centre's
