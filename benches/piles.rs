@@ -8,7 +8,9 @@
 //!    at the end of the run: deepest penetration, kinetic energy, objects in the bin, touching
 //!    contact points;
 //! 2. rapier3d, same scene, same figures, in its fair configuration (see `rapier_world`);
-//! 3. the ratio ours / rapier of body-steps/s and both penetrations;
+//! 3. the ratio ours / rapier of body-steps/s and both penetrations, and where the processor
+//!    has lanes wider than four (AVX: eight), ours again at four lanes (`ours-4`) with the
+//!    ratio between the widths and whether both ended in the same state bit for bit;
 //! 4. `--worlds` copies stepped in parallel for each thread count of `--threads` (a local
 //!    rayon pool per count): aggregate body-steps/s and the scaling over one thread; ours
 //!    through `engine::batch::step_worlds`, rapier as independent worlds over rayon.
@@ -31,7 +33,7 @@ use std::time::Instant;
 
 use engine::batch::step_worlds;
 use engine::step::StageTimes;
-use engine::{step, BodyKind, Model, Quat, ShapeDef, State, Vec3, Workspace};
+use engine::{step, BodyKind, Kernels, Model, Quat, ShapeDef, State, Vec3, Workspace};
 use rapier3d::parry::bounding_volume::BoundingVolume;
 use rapier3d::parry::query;
 use rapier3d::parry::shape::Shape as ParryShape;
@@ -249,10 +251,11 @@ struct Ours<'a> {
 }
 
 impl Ours<'_> {
-    fn run(&self, steps: u64) -> (f64, State, StageTimes) {
+    fn run(&self, steps: u64, kernels: Kernels) -> (f64, State, StageTimes) {
         let mut state = State::new(&self.model);
         let mut ws = Workspace::new();
         ws.timing = true;
+        ws.kernels = kernels;
         let t0 = Instant::now();
         for _ in 0..steps {
             step(&self.model, &mut state, &mut ws);
@@ -273,14 +276,16 @@ impl Ours<'_> {
         (state.max_penetration(), exact_penetration(&placed), state.kinetic_energy(m), inside, state.contact_count(), state.status.to_string())
     }
 
-    fn single(&self, steps: u64, repeats: usize) -> (Run, State) {
+    /// One world on this thread with the contact kernels `kernels` (the batch runs take the
+    /// widest).
+    fn single(&self, steps: u64, repeats: usize, kernels: Kernels) -> (Run, State) {
         // warm-up, then the timed repeats; physics figures from the last
-        self.run(steps);
+        self.run(steps, kernels);
         let mut secs = Vec::new();
         let mut stages = StageTimes::default();
         let mut last = None;
         for _ in 0..repeats {
-            let (s, state, times) = self.run(steps);
+            let (s, state, times) = self.run(steps, kernels);
             secs.push(s);
             stages.add(&times);
             last = Some(state);
@@ -289,7 +294,7 @@ impl Ours<'_> {
         let (max_penetration, exact_penetration, kinetic_energy, inside, contacts, status) = self.figures(&state);
         let run = Run {
             scene: scene_name(self.scene),
-            engine: "ours",
+            engine: if kernels == Kernels::Widest { "ours" } else { "ours-4" },
             threads: 1,
             worlds: 1,
             bodies: self.scene.dynamic_count(),
@@ -654,8 +659,12 @@ fn main() {
     );
     let ours = BenchScene::P30.describe().settings();
     println!(
-        "ours: {} substeps, contact {} Hz / static contact {} Hz, damping ratio {}, sleeping off (engine defaults)",
-        ours.substeps, ours.contact_hertz, ours.static_contact_hertz, ours.contact_damping_ratio
+        "ours: {} substeps, contact {} Hz / static contact {} Hz, damping ratio {}, sleeping off (engine defaults), contact kernels {} lanes wide (ours-4: four)",
+        ours.substeps,
+        ours.contact_hertz,
+        ours.static_contact_hertz,
+        ours.contact_damping_ratio,
+        Kernels::Widest.lanes()
     );
     println!(
         "rapier3d 0.36: length_unit 0.035, 2 solver iterations, contact {} Hz / static contact {} Hz (static_contact_softness), damping ratio 10 (default), can_sleep(false)",
@@ -679,7 +688,7 @@ fn main() {
         println!("{HEADER}");
 
         // one world, one thread
-        let (mine, serial) = ours.single(o.steps, o.repeats);
+        let (mine, serial) = ours.single(o.steps, o.repeats, Kernels::Widest);
         println!("{}", row(&mine));
         let theirs = rapier.single(o.steps, o.repeats);
         println!("{}", row(&theirs));
@@ -691,6 +700,18 @@ fn main() {
             1e3 * theirs.max_penetration,
             1e3 * theirs.exact_penetration
         );
+        // the same engine at four lanes, where the processor has wider ones
+        if Kernels::Widest.lanes() > 4 {
+            let (narrow, end) = ours.single(o.steps, o.repeats, Kernels::Four);
+            println!("{}", row(&narrow));
+            println!(
+                "ours {} lanes / 4 lanes: body-steps/s x{:.2}; the same final state bit for bit: {}",
+                Kernels::Widest.lanes(),
+                mine.body_steps_per_s() / narrow.body_steps_per_s(),
+                if same_state(&end, &serial) { "yes" } else { "NO" }
+            );
+            runs.push(narrow);
+        }
         runs.push(mine);
         runs.push(theirs);
 

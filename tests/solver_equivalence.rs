@@ -1,9 +1,10 @@
-//! Equivalences: the four-lane contact kernels against their scalar twins, bitwise.
+//! Equivalences: the wide contact kernels, at four lanes and at the widest the processor has
+//! (eight with AVX), against their scalar twins, bitwise.
 
 mod common;
 
 use common::*;
-use mogbench::engine::{Quat, ShapeDef, State, Vec3, Workspace};
+use mogbench::engine::{Kernels, Quat, ShapeDef, State, Vec3, Workspace};
 
 #[test]
 fn wide_contact_kernels_match_the_scalar_twins_bitwise() {
@@ -25,20 +26,23 @@ fn wide_contact_kernels_match_the_scalar_twins_bitwise() {
         dynamic(&mut b, &format!("o{k}"), shapes[k % shapes.len()].clone(), m, p, rot);
     }
     let model = model(b);
-    let run = |force_scalar: bool| {
+    let run = |kernels: Kernels| {
         let mut state = State::new(&model);
         let mut ws = Workspace::new();
-        ws.force_scalar = force_scalar;
+        ws.kernels = kernels;
         for _ in 0..400 {
             mogbench::engine::step(&model, &mut state, &mut ws);
         }
         state
     };
-    let (wide, scalar) = (run(false), run(true));
-    assert!(wide.contact_count() > 40, "the scene should be in contact, has {} points", wide.contact_count());
-    for i in 0..model.body_count() {
-        assert_eq!(wide.body_center[i].to_array().map(f32::to_bits), scalar.body_center[i].to_array().map(f32::to_bits), "body {i} position");
-        assert_eq!(wide.body_velocity[i].to_array().map(f32::to_bits), scalar.body_velocity[i].to_array().map(f32::to_bits), "body {i} velocity");
-        assert_eq!(wide.body_rotation[i].to_array().map(f32::to_bits), scalar.body_rotation[i].to_array().map(f32::to_bits), "body {i} rotation");
+    let scalar = run(Kernels::Scalar);
+    assert!(scalar.contact_count() > 40, "the scene should be in contact, has {} points", scalar.contact_count());
+    for kernels in [Kernels::Four, Kernels::Widest] {
+        let wide = run(kernels);
+        for i in 0..model.body_count() {
+            assert_eq!(wide.body_center[i].to_array().map(f32::to_bits), scalar.body_center[i].to_array().map(f32::to_bits), "{kernels:?}: body {i} position");
+            assert_eq!(wide.body_velocity[i].to_array().map(f32::to_bits), scalar.body_velocity[i].to_array().map(f32::to_bits), "{kernels:?}: body {i} velocity");
+            assert_eq!(wide.body_rotation[i].to_array().map(f32::to_bits), scalar.body_rotation[i].to_array().map(f32::to_bits), "{kernels:?}: body {i} rotation");
+        }
     }
 }

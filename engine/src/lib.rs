@@ -27,4 +27,5 @@ pub use model::{
 };
 pub use state::{State, Status};
 pub use step::{step, update_contacts, Workspace};
+pub use solver::Kernels;
 pub use world::World;

@@ -1,127 +1,94 @@
-//! The wide twin of `contact.rs`: four constraints of one colour solved side by side, one per
-//! lane. Same equations, same expression order, so for the same constraint order it gives
-//! bitwise the results of the scalar kernels (`tests/solver_equivalence.rs` checks it).
+//! The wide twin of `contact.rs`: N constraints of one colour (four or eight, `lanes.rs`)
+//! solved side by side, one per lane. Same equations, same expression order, so for the same
+//! constraint order it gives bitwise the results of the scalar kernels at any width
+//! (`tests/solver_equivalence.rs` checks it). The kernels are generic and inlined into their
+//! callers, `wide_contacts.rs`, which compiles each width with the instructions it needs.
 //!
-//! Layout (AoSoA): a `WideContact` holds four manifolds; each of its four point slots holds
-//! that point of all four manifolds, component by component. A lane whose manifold has fewer
+//! Layout (AoSoA): a `WideContact` holds N manifolds; each of its four point slots holds
+//! that point of all N manifolds, component by component. A lane whose manifold has fewer
 //! points, or a lane left empty at the end of a colour, has zero masses, so every impulse it
 //! computes is zero and it changes nothing. Empty lanes point at a fixed dummy body.
 
 use glam::Vec3;
 
 use super::contact::{rotation_vector, ContactStep};
-use super::lanes::{F4, LANES, M4, V4};
+use super::lanes::{Lanes, M, V};
 use crate::collide::MAX_MANIFOLD_POINTS;
-use crate::collide::{tangent_basis, Manifold};
+use crate::collide::{tangent_basis, ContactPoint, Manifold};
 use crate::state::BodyState;
 use glam::Mat3;
 
 #[derive(Copy, Clone, Debug, Default)]
-pub struct WidePoint {
-    pub rn_a: V4,
-    pub rn_b: V4,
-    pub irn_a: V4,
-    pub irn_b: V4,
-    pub rt_a: [V4; 2],
-    pub rt_b: [V4; 2],
-    pub irt_a: [V4; 2],
-    pub irt_b: [V4; 2],
-    pub separation: F4,
-    pub normal_mass: F4,
-    pub tangent_mass: [F4; 2],
-    pub normal_impulse: F4,
-    pub tangent_impulse: [F4; 2],
-    pub max_normal_impulse: F4,
+pub struct WidePoint<F> {
+    pub rn_a: V<F>,
+    pub rn_b: V<F>,
+    pub irn_a: V<F>,
+    pub irn_b: V<F>,
+    pub rt_a: [V<F>; 2],
+    pub rt_b: [V<F>; 2],
+    pub irt_a: [V<F>; 2],
+    pub irt_b: [V<F>; 2],
+    pub separation: F,
+    pub normal_mass: F,
+    pub tangent_mass: [F; 2],
+    pub normal_impulse: F,
+    pub tangent_impulse: [F; 2],
+    pub max_normal_impulse: F,
     /// normal relative velocity before the step, for restitution [m/s]
-    pub relative_velocity: F4,
+    pub relative_velocity: F,
 }
 
-#[derive(Copy, Clone, Debug, Default)]
-pub struct WideContact {
-    pub a: [u32; LANES],
-    pub b: [u32; LANES],
+#[derive(Copy, Clone, Debug)]
+pub struct WideContact<F, const N: usize> {
+    pub a: [u32; N],
+    pub b: [u32; N],
     /// index of each lane's manifold, to write impulses back; u32::MAX when empty
-    pub source: [u32; LANES],
+    pub source: [u32; N],
     /// most points of any lane
     pub point_count: usize,
-    pub normal: V4,
-    pub tangent: [V4; 2],
-    pub inv_mass_a: F4,
-    pub inv_mass_b: F4,
-    pub friction: F4,
-    pub bias_rate: F4,
-    pub mass_scale: F4,
-    pub impulse_scale: F4,
-    pub restitution: F4,
-    pub points: [WidePoint; MAX_MANIFOLD_POINTS],
+    pub normal: V<F>,
+    pub tangent: [V<F>; 2],
+    pub inv_mass_a: F,
+    pub inv_mass_b: F,
+    pub friction: F,
+    pub bias_rate: F,
+    pub mass_scale: F,
+    pub impulse_scale: F,
+    pub restitution: F,
+    pub points: [WidePoint<F>; MAX_MANIFOLD_POINTS],
 }
 
 /// Builds wide constraints straight from the manifolds `order` (one colour, as indices into
 /// `manifolds`): the same values `contact::prepare` computes, lane by lane, in the same
 /// expression order, so the result equals packing the scalar constraints.
-pub fn prepare(
+#[inline(always)]
+pub fn prepare<const N: usize, F: Lanes<N>>(
     step: &ContactStep,
     manifolds: &[Manifold],
     order: &[u32],
     bodies: &[BodyState],
     inv_inertia: &[Mat3],
     dummy_body: u32,
-    out: &mut Vec<WideContact>,
+    out: &mut Vec<WideContact<F, N>>,
 ) {
-    for chunk in order.chunks(LANES) {
-        let lanes: [Option<&Manifold>; LANES] = std::array::from_fn(|l| chunk.get(l).map(|&k| &manifolds[k as usize]));
-        let a: [u32; LANES] = std::array::from_fn(|l| lanes[l].map_or(dummy_body, |m| m.a));
-        let b: [u32; LANES] = std::array::from_fn(|l| lanes[l].map_or(dummy_body, |m| m.b));
+    for chunk in order.chunks(N) {
+        let lanes: [Option<&Manifold>; N] = std::array::from_fn(|l| chunk.get(l).map(|&k| &manifolds[k as usize]));
+        let a: [u32; N] = std::array::from_fn(|l| lanes[l].map_or(dummy_body, |m| m.a));
+        let b: [u32; N] = std::array::from_fn(|l| lanes[l].map_or(dummy_body, |m| m.b));
         let body_a = a.map(|i| &bodies[i as usize]);
         let body_b = b.map(|i| &bodies[i as usize]);
-        let (ma, mb) = (F4::from_array(body_a.map(|s| s.inv_mass)), F4::from_array(body_b.map(|s| s.inv_mass)));
-        let ia = M4::from_mats(a.map(|i| inv_inertia[i as usize]));
-        let ib = M4::from_mats(b.map(|i| inv_inertia[i as usize]));
-        let normals: [Vec3; LANES] = std::array::from_fn(|l| lanes[l].map_or(Vec3::Z, |m| m.normal));
+        let (ma, mb) = (F::from_array(body_a.map(|s| s.inv_mass)), F::from_array(body_b.map(|s| s.inv_mass)));
+        let ia = M::from_mats(a.map(|i| inv_inertia[i as usize]));
+        let ib = M::from_mats(b.map(|i| inv_inertia[i as usize]));
+        let normals: [Vec3; N] = std::array::from_fn(|l| lanes[l].map_or(Vec3::Z, |m| m.normal));
         let tangents = normals.map(tangent_basis);
-        let (n, t1, t2) = (V4::from_vecs(normals), V4::from_vecs(tangents.map(|t| t.0)), V4::from_vecs(tangents.map(|t| t.1)));
-        let soft = std::array::from_fn::<_, LANES, _>(|l| step.softness(body_a[l].inv_mass, body_b[l].inv_mass, lanes[l].map_or(0.0, |m| m.stiffness)));
-        let (va, wa) = (V4::from_vecs(body_a.map(|s| s.v)), V4::from_vecs(body_a.map(|s| s.w)));
-        let (vb, wb) = (V4::from_vecs(body_b.map(|s| s.v)), V4::from_vecs(body_b.map(|s| s.w)));
+        let (n, t1, t2) = (V::from_vecs(normals), V::from_vecs(tangents.map(|t| t.0)), V::from_vecs(tangents.map(|t| t.1)));
+        let soft = std::array::from_fn::<_, N, _>(|l| step.softness(body_a[l].inv_mass, body_b[l].inv_mass, lanes[l].map_or(0.0, |m| m.stiffness)));
+        let (va, wa) = (V::from_vecs(body_a.map(|s| s.v)), V::from_vecs(body_a.map(|s| s.w)));
+        let (vb, wb) = (V::from_vecs(body_b.map(|s| s.v)), V::from_vecs(body_b.map(|s| s.w)));
         let point_count = lanes.iter().flatten().map(|m| m.point_count as usize).max().unwrap_or(0);
-        let zero = F4::ZERO;
-        // effective mass along d from r x d and I^-1 (r x d), zero where the lane has no point
-        let effective_mass = |ca: V4, ica: V4, cb: V4, icb: V4, valid: F4| {
-            let k = ma + mb + ca.dot(ica) + cb.dot(icb);
-            k.select_gt(zero, F4::splat(1.0).div(k), zero) * valid
-        };
-        let lane_points: [&[crate::collide::ContactPoint]; LANES] = std::array::from_fn(|l| lanes[l].map_or(&[][..], |m| m.points()));
-        let make_point = |p: usize| {
-            let point = |l: usize| lane_points[l].get(p);
-            let valid = F4::from_array(std::array::from_fn(|l| if p < lane_points[l].len() { 1.0 } else { 0.0 }));
-            let ra = V4::from_vecs(std::array::from_fn(|l| point(l).map_or(Vec3::ZERO, |q| q.anchor_a)));
-            let rb = V4::from_vecs(std::array::from_fn(|l| point(l).map_or(Vec3::ZERO, |q| q.anchor_b)));
-            let impulse_t = V4::from_vecs(std::array::from_fn(|l| point(l).map_or(Vec3::ZERO, |q| q.tangent_impulse)));
-            let (rn_a, rn_b) = (ra.cross(n), rb.cross(n));
-            let (irn_a, irn_b) = (ia.mul(rn_a), ib.mul(rn_b));
-            let rt_a = [ra.cross(t1), ra.cross(t2)];
-            let rt_b = [rb.cross(t1), rb.cross(t2)];
-            let irt_a = [ia.mul(rt_a[0]), ia.mul(rt_a[1])];
-            let irt_b = [ib.mul(rt_b[0]), ib.mul(rt_b[1])];
-            let dv = vb + wb.cross(rb) - va - wa.cross(ra);
-            WidePoint {
-                rn_a,
-                rn_b,
-                irn_a,
-                irn_b,
-                rt_a,
-                rt_b,
-                irt_a,
-                irt_b,
-                separation: F4::from_array(std::array::from_fn(|l| point(l).map_or(0.0, |q| q.separation))),
-                normal_mass: effective_mass(rn_a, irn_a, rn_b, irn_b, valid),
-                tangent_mass: [effective_mass(rt_a[0], irt_a[0], rt_b[0], irt_b[0], valid), effective_mass(rt_a[1], irt_a[1], rt_b[1], irt_b[1], valid)],
-                normal_impulse: F4::from_array(std::array::from_fn(|l| point(l).map_or(0.0, |q| q.normal_impulse))),
-                tangent_impulse: [impulse_t.dot(t1), impulse_t.dot(t2)],
-                max_normal_impulse: zero,
-                relative_velocity: dv.dot(n),
-            }
-        };
+        let lane_points: [&[ContactPoint]; N] = std::array::from_fn(|l| lanes[l].map_or(&[][..], |m| m.points()));
+        let frame = PointFrame { n, t1, t2, ia, ib, ma, mb, va, wa, vb, wb };
         out.push(WideContact {
             a,
             b,
@@ -131,11 +98,11 @@ pub fn prepare(
             tangent: [t1, t2],
             inv_mass_a: ma,
             inv_mass_b: mb,
-            friction: F4::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.friction))),
-            bias_rate: F4::from_array(soft.map(|s| s.bias_rate)),
-            mass_scale: F4::from_array(soft.map(|s| s.mass_scale)),
-            impulse_scale: F4::from_array(soft.map(|s| s.impulse_scale)),
-            restitution: F4::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.restitution))),
+            friction: F::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.friction))),
+            bias_rate: F::from_array(soft.map(|s| s.bias_rate)),
+            mass_scale: F::from_array(soft.map(|s| s.mass_scale)),
+            impulse_scale: F::from_array(soft.map(|s| s.impulse_scale)),
+            restitution: F::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.restitution))),
             // slots past the lanes' points are never read
             points: [WidePoint::default(); MAX_MANIFOLD_POINTS],
         });
@@ -143,15 +110,76 @@ pub fn prepare(
         // in took a twentieth of a pile trial in copies
         let built = out.last_mut().expect("just pushed");
         for (p, slot) in built.points.iter_mut().enumerate().take(point_count) {
-            *slot = make_point(p);
+            *slot = make_point(&frame, &lane_points, p);
         }
     }
 }
 
+/// What every point of a wide constraint is built from: the lanes' normals and tangents,
+/// inverse masses and inertias and velocities.
+struct PointFrame<F> {
+    n: V<F>,
+    t1: V<F>,
+    t2: V<F>,
+    ia: M<F>,
+    ib: M<F>,
+    ma: F,
+    mb: F,
+    va: V<F>,
+    wa: V<F>,
+    vb: V<F>,
+    wb: V<F>,
+}
+
+/// Point `p` of every lane (a lane with fewer points gets zero masses). A function rather than
+/// a closure: closures do not take on the enclosing function's target features, so in the
+/// eight-lane `prepare` a closure called every AVX operation out of line.
+#[inline(always)]
+fn make_point<const N: usize, F: Lanes<N>>(f: &PointFrame<F>, lane_points: &[&[ContactPoint]; N], p: usize) -> WidePoint<F> {
+    let point = |l: usize| lane_points[l].get(p);
+    let valid = F::from_array(std::array::from_fn(|l| if p < lane_points[l].len() { 1.0 } else { 0.0 }));
+    let ra = V::from_vecs(std::array::from_fn(|l| point(l).map_or(Vec3::ZERO, |q| q.anchor_a)));
+    let rb = V::from_vecs(std::array::from_fn(|l| point(l).map_or(Vec3::ZERO, |q| q.anchor_b)));
+    let impulse_t = V::from_vecs(std::array::from_fn(|l| point(l).map_or(Vec3::ZERO, |q| q.tangent_impulse)));
+    let (n, t1, t2) = (f.n, f.t1, f.t2);
+    let (rn_a, rn_b) = (ra.cross(n), rb.cross(n));
+    let (irn_a, irn_b) = (f.ia.mul(rn_a), f.ib.mul(rn_b));
+    let rt_a = [ra.cross(t1), ra.cross(t2)];
+    let rt_b = [rb.cross(t1), rb.cross(t2)];
+    let irt_a = [f.ia.mul(rt_a[0]), f.ia.mul(rt_a[1])];
+    let irt_b = [f.ib.mul(rt_b[0]), f.ib.mul(rt_b[1])];
+    let dv = f.vb + f.wb.cross(rb) - f.va - f.wa.cross(ra);
+    WidePoint {
+        rn_a,
+        rn_b,
+        irn_a,
+        irn_b,
+        rt_a,
+        rt_b,
+        irt_a,
+        irt_b,
+        separation: F::from_array(std::array::from_fn(|l| point(l).map_or(0.0, |q| q.separation))),
+        normal_mass: effective_mass(f, rn_a, irn_a, rn_b, irn_b, valid),
+        tangent_mass: [effective_mass(f, rt_a[0], irt_a[0], rt_b[0], irt_b[0], valid), effective_mass(f, rt_a[1], irt_a[1], rt_b[1], irt_b[1], valid)],
+        normal_impulse: F::from_array(std::array::from_fn(|l| point(l).map_or(0.0, |q| q.normal_impulse))),
+        tangent_impulse: [impulse_t.dot(t1), impulse_t.dot(t2)],
+        max_normal_impulse: F::ZERO,
+        relative_velocity: dv.dot(n),
+    }
+}
+
+/// Effective mass along d from r x d and I^-1 (r x d), zero where the lane has no point.
+#[inline(always)]
+fn effective_mass<const N: usize, F: Lanes<N>>(f: &PointFrame<F>, ca: V<F>, ica: V<F>, cb: V<F>, icb: V<F>, valid: F) -> F {
+    let k = f.ma + f.mb + ca.dot(ica) + cb.dot(icb);
+    k.select_gt(F::ZERO, F::splat(1.0).div(k), F::ZERO) * valid
+}
+
 /// Wide twin of `contact::apply_restitution`.
-pub fn apply_restitution(step: &ContactStep, wide: &mut [WideContact], bodies: &mut [BodyState]) {
-    let threshold = F4::splat(-step.restitution_threshold);
-    let zero = F4::ZERO;
+#[inline(always)]
+pub fn apply_restitution<const N: usize, F: Lanes<N>>(step: &ContactStep, wide: &mut [WideContact<F, N>], bodies: &mut [BodyState]) {
+    let threshold = F::splat(-step.restitution_threshold);
+    let zero = F::ZERO;
     for w in wide.iter_mut() {
         if w.restitution.to_array().iter().all(|&e| e == 0.0) {
             continue;
@@ -160,7 +188,7 @@ pub fn apply_restitution(step: &ContactStep, wide: &mut [WideContact], bodies: &
         let n = w.normal;
         for wp in &mut w.points[..w.point_count] {
             // where the scalar kernel skips a point, this lane's impulse is zero
-            let bounce = F4::from_array(std::array::from_fn(|l| {
+            let bounce = F::from_array(std::array::from_fn(|l| {
                 let (e, rv, m) = (w.restitution.to_array()[l], wp.relative_velocity.to_array()[l], wp.max_normal_impulse.to_array()[l]);
                 if e == 0.0 || rv > threshold.to_array()[l] || m == 0.0 {
                     0.0
@@ -185,12 +213,13 @@ pub fn apply_restitution(step: &ContactStep, wide: &mut [WideContact], bodies: &
 
 /// Writes the accumulated impulses back into the manifolds for next step's warm start (the
 /// wide twin of `contact::store_impulses`).
-pub fn store_impulses(wide: &[WideContact], manifolds: &mut [Manifold]) {
+#[inline(always)]
+pub fn store_impulses<const N: usize, F: Lanes<N>>(wide: &[WideContact<F, N>], manifolds: &mut [Manifold]) {
     for w in wide {
         let (t1, t2) = (w.tangent[0].to_vecs(), w.tangent[1].to_vecs());
         for (p, wp) in w.points.iter().enumerate().take(w.point_count) {
             let (n, l1, l2) = (wp.normal_impulse.to_array(), wp.tangent_impulse[0].to_array(), wp.tangent_impulse[1].to_array());
-            for l in 0..LANES {
+            for l in 0..N {
                 if w.source[l] == u32::MAX {
                     continue;
                 }
@@ -205,25 +234,25 @@ pub fn store_impulses(wide: &[WideContact], manifolds: &mut [Manifold]) {
     }
 }
 
-/// Velocities of the four a bodies and four b bodies.
-struct Gathered {
-    va: V4,
-    wa: V4,
-    vb: V4,
-    wb: V4,
+/// Velocities of the lanes' a bodies and b bodies.
+struct Gathered<F> {
+    va: V<F>,
+    wa: V<F>,
+    vb: V<F>,
+    wb: V<F>,
 }
 
 #[inline(always)]
-fn gather(w: &WideContact, bodies: &[BodyState]) -> Gathered {
-    let a: [&BodyState; LANES] = std::array::from_fn(|l| &bodies[w.a[l] as usize]);
-    let b: [&BodyState; LANES] = std::array::from_fn(|l| &bodies[w.b[l] as usize]);
-    Gathered { va: V4::from_vecs(a.map(|s| s.v)), wa: V4::from_vecs(a.map(|s| s.w)), vb: V4::from_vecs(b.map(|s| s.v)), wb: V4::from_vecs(b.map(|s| s.w)) }
+fn gather<const N: usize, F: Lanes<N>>(w: &WideContact<F, N>, bodies: &[BodyState]) -> Gathered<F> {
+    let a: [&BodyState; N] = std::array::from_fn(|l| &bodies[w.a[l] as usize]);
+    let b: [&BodyState; N] = std::array::from_fn(|l| &bodies[w.b[l] as usize]);
+    Gathered { va: V::from_vecs(a.map(|s| s.v)), wa: V::from_vecs(a.map(|s| s.w)), vb: V::from_vecs(b.map(|s| s.v)), wb: V::from_vecs(b.map(|s| s.w)) }
 }
 
 #[inline(always)]
-fn scatter(w: &WideContact, g: &Gathered, bodies: &mut [BodyState]) {
+fn scatter<const N: usize, F: Lanes<N>>(w: &WideContact<F, N>, g: &Gathered<F>, bodies: &mut [BodyState]) {
     let (va, wa, vb, wb) = (g.va.to_vecs(), g.wa.to_vecs(), g.vb.to_vecs(), g.wb.to_vecs());
-    for l in 0..LANES {
+    for l in 0..N {
         let ba = &mut bodies[w.a[l] as usize];
         ba.v = va[l];
         ba.w = wa[l];
@@ -233,7 +262,8 @@ fn scatter(w: &WideContact, g: &Gathered, bodies: &mut [BodyState]) {
     }
 }
 
-pub fn warm_start(wide: &[WideContact], bodies: &mut [BodyState]) {
+#[inline(always)]
+pub fn warm_start<const N: usize, F: Lanes<N>>(wide: &[WideContact<F, N>], bodies: &mut [BodyState]) {
     for w in wide {
         let mut g = gather(w, bodies);
         for wp in &w.points[..w.point_count] {
@@ -248,19 +278,20 @@ pub fn warm_start(wide: &[WideContact], bodies: &mut [BodyState]) {
     }
 }
 
-pub fn solve<const USE_BIAS: bool>(step: &ContactStep, wide: &mut [WideContact], bodies: &mut [BodyState]) {
-    let inv_h = F4::splat(step.inv_h);
-    let allowed = F4::splat(step.allowed_penetration);
-    let push = F4::splat(-step.push_max_velocity);
-    let (zero, one) = (F4::ZERO, F4::splat(1.0));
+#[inline(always)]
+pub fn solve<const N: usize, F: Lanes<N>, const USE_BIAS: bool>(step: &ContactStep, wide: &mut [WideContact<F, N>], bodies: &mut [BodyState]) {
+    let inv_h = F::splat(step.inv_h);
+    let allowed = F::splat(step.allowed_penetration);
+    let push = F::splat(-step.push_max_velocity);
+    let (zero, one) = (F::ZERO, F::splat(1.0));
     for w in wide.iter_mut() {
         let mut g = gather(w, bodies);
         // body motion since the narrow phase
-        let body_a: [&BodyState; LANES] = std::array::from_fn(|l| &bodies[w.a[l] as usize]);
-        let body_b: [&BodyState; LANES] = std::array::from_fn(|l| &bodies[w.b[l] as usize]);
-        let dp = V4::from_vecs(std::array::from_fn(|l| body_b[l].dp - body_a[l].dp));
-        let theta_a = V4::from_vecs(body_a.map(|s| rotation_vector(s.dq)));
-        let theta_b = V4::from_vecs(body_b.map(|s| rotation_vector(s.dq)));
+        let body_a: [&BodyState; N] = std::array::from_fn(|l| &bodies[w.a[l] as usize]);
+        let body_b: [&BodyState; N] = std::array::from_fn(|l| &bodies[w.b[l] as usize]);
+        let dp = V::from_vecs(std::array::from_fn(|l| body_b[l].dp - body_a[l].dp));
+        let theta_a = V::from_vecs(body_a.map(|s| rotation_vector(s.dq)));
+        let theta_b = V::from_vecs(body_b.map(|s| rotation_vector(s.dq)));
         let n = w.normal;
         let dpn = dp.dot(n);
         let (ma, mb) = (w.inv_mass_a, w.inv_mass_b);

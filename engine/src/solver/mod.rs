@@ -1,5 +1,5 @@
-//! Constraint solvers: contacts in a scalar kernel and its four-lane twin, the colouring that
-//! lets lanes run side by side, and the softness every soft constraint shares.
+//! Constraint solvers: contacts in a scalar kernel and its wide twin (four or eight lanes), the
+//! colouring that lets lanes run side by side, and the softness every soft constraint shares.
 
 pub mod colour;
 pub mod contact;
@@ -8,11 +8,13 @@ pub mod joint;
 pub mod lanes;
 pub mod rolling;
 mod softness;
+pub mod wide_contacts;
 
 pub use colour::{Colouring, MAX_COLOURS};
 pub use contact::{ContactConstraint, ContactStep};
 pub use contact_wide::WideContact;
 pub use softness::Softness;
+pub use wide_contacts::{Kernels, WideContacts};
 
 use crate::state::BodyState;
 

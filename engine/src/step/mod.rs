@@ -32,7 +32,7 @@ use crate::model::{BodyKind, Model};
 use crate::solver::contact::{self, ContactConstraint, ContactStep};
 use crate::solver::joint::{self, CouplingConstraint, JointConstraint};
 use crate::solver::rolling::{self, RollingConstraint};
-use crate::solver::{contact_wide, Colouring, Softness, WideContact, MAX_COLOURS};
+use crate::solver::{Colouring, Kernels, Softness, WideContacts};
 use crate::state::{BodyState, State};
 
 /// Wall time spent per stage, summed over the steps since the last reset [s].
@@ -84,11 +84,11 @@ pub struct Workspace {
     pub(crate) joint_slots: Vec<u32>,
     pub(crate) couplings: Vec<CouplingConstraint>,
     pub(crate) colouring: Colouring,
-    pub(crate) wide_contacts: Vec<WideContact>,
+    pub(crate) wide_contacts: WideContacts,
     pub(crate) rolling: Vec<RollingConstraint>,
-    /// solve with the scalar kernels instead of the four-lane ones; the results are bitwise
-    /// the same, this is for checking that they are
-    pub force_scalar: bool,
+    /// which contact kernels to run (default: the widest the processor has); the results are
+    /// bitwise the same with any, the choice is for checking that they are and for timing
+    pub kernels: Kernels,
     pub(crate) times: StageTimes,
     /// measure stage times (a few clock reads per step)
     pub timing: bool,
@@ -158,18 +158,10 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     for slot in ws.colouring.order.iter_mut() {
         *slot = ws.active_manifolds[*slot as usize];
     }
-    let wide = !ws.force_scalar;
-    // wide: one wide constraint per four manifolds of a colour, the overflow scalar;
-    // scalar: every constraint scalar, in the same order
-    let scalar_from = if wide { ws.colouring.runs[MAX_COLOURS] } else { 0 };
-    ws.wide_contacts.clear();
-    if wide {
-        let dummy = (ws.bodies.len() - 1) as u32;
-        for k in 0..MAX_COLOURS {
-            let run = &ws.colouring.order[ws.colouring.run(k)];
-            contact_wide::prepare(&contact_step, manifolds, run, &ws.bodies, &ws.inv_inertia, dummy, &mut ws.wide_contacts);
-        }
-    }
+    // wide: one wide constraint per four or eight manifolds of a colour, the overflow
+    // scalar; scalar: every constraint scalar, in the same order
+    let dummy = (ws.bodies.len() - 1) as u32;
+    let scalar_from = ws.wide_contacts.prepare(ws.kernels, &contact_step, manifolds, &ws.colouring, &ws.bodies, &ws.inv_inertia, dummy);
     ws.contacts.clear();
     for &k in &ws.colouring.order[scalar_from..] {
         ws.contacts.push(contact::prepare(&contact_step, &manifolds[k as usize], k, &ws.bodies, &ws.inv_inertia));
@@ -193,19 +185,19 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
         integrate_velocities(&mut ws.bodies, settings.gravity, h);
         joint::warm_start(&ws.joints, &mut ws.bodies);
         joint::warm_start_couplings(&ws.couplings, &ws.joints, &mut ws.bodies);
-        contact_wide::warm_start(&ws.wide_contacts, &mut ws.bodies);
+        ws.wide_contacts.warm_start(&mut ws.bodies);
         contact::warm_start(&ws.contacts, &mut ws.bodies);
         rolling::warm_start(&ws.rolling, &mut ws.bodies);
         solve_all::<true>(ws, &contact_step, joint_soft);
         integrate_positions(&mut ws.bodies, h, integrate::MAX_ROTATION_PER_STEP / substeps as f32);
         solve_all::<false>(ws, &contact_step, joint_soft);
     }
-    contact_wide::apply_restitution(&contact_step, &mut ws.wide_contacts, &mut ws.bodies);
+    ws.wide_contacts.apply_restitution(&contact_step, &mut ws.bodies);
     contact::apply_restitution(&contact_step, &mut ws.contacts, &mut ws.bodies);
     let t_solve = ws.timing.then(Instant::now);
 
     // finish
-    contact_wide::store_impulses(&ws.wide_contacts, &mut state.manifolds);
+    ws.wide_contacts.store_impulses(&mut state.manifolds);
     contact::store_impulses(&ws.contacts, &mut state.manifolds);
     rolling::store_impulses(&ws.rolling, &mut state.manifolds);
     finalize_bodies(&ws.bodies, state);
@@ -234,7 +226,7 @@ fn solve_all<const USE_BIAS: bool>(ws: &mut Workspace, contact_step: &ContactSte
     let h = contact_step.h;
     joint::solve::<USE_BIAS>(&mut ws.joints, &mut ws.bodies, h);
     joint::solve_couplings::<USE_BIAS>(&mut ws.couplings, &ws.joints, &mut ws.bodies, joint_soft, h);
-    contact_wide::solve::<USE_BIAS>(contact_step, &mut ws.wide_contacts, &mut ws.bodies);
+    ws.wide_contacts.solve::<USE_BIAS>(contact_step, &mut ws.bodies);
     contact::solve::<USE_BIAS>(contact_step, &mut ws.contacts, &mut ws.bodies);
     rolling::solve(&mut ws.rolling, &mut ws.bodies);
 }
