@@ -59,8 +59,9 @@ pub struct WideContact<F, const N: usize> {
 }
 
 /// Builds wide constraints straight from the manifolds `order` (one colour, as indices into
-/// `manifolds`): the same values `contact::prepare` computes, lane by lane, in the same
-/// expression order, so the result equals packing the scalar constraints.
+/// `manifolds`) into `out` past its first `used`, counting them in `used`: the same values
+/// `contact::prepare` computes, lane by lane, in the same expression order, so the result
+/// equals packing the scalar constraints.
 #[inline(always)]
 pub fn prepare<const N: usize, F: Lanes<N>>(
     step: &ContactStep,
@@ -70,6 +71,7 @@ pub fn prepare<const N: usize, F: Lanes<N>>(
     inv_inertia: &[Mat3],
     dummy_body: u32,
     out: &mut Vec<WideContact<F, N>>,
+    used: &mut usize,
 ) {
     for chunk in order.chunks(N) {
         let lanes: [Option<&Manifold>; N] = std::array::from_fn(|l| chunk.get(l).map(|&k| &manifolds[k as usize]));
@@ -89,28 +91,51 @@ pub fn prepare<const N: usize, F: Lanes<N>>(
         let point_count = lanes.iter().flatten().map(|m| m.point_count as usize).max().unwrap_or(0);
         let lane_points: [&[ContactPoint]; N] = std::array::from_fn(|l| lanes[l].map_or(&[][..], |m| m.points()));
         let frame = PointFrame { n, t1, t2, ia, ib, ma, mb, va, wa, vb, wb };
-        out.push(WideContact {
-            a,
-            b,
-            source: std::array::from_fn(|l| chunk.get(l).copied().unwrap_or(u32::MAX)),
-            point_count,
-            normal: n,
-            tangent: [t1, t2],
-            inv_mass_a: ma,
-            inv_mass_b: mb,
-            friction: F::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.friction))),
-            bias_rate: F::from_array(soft.map(|s| s.bias_rate)),
-            mass_scale: F::from_array(soft.map(|s| s.mass_scale)),
-            impulse_scale: F::from_array(soft.map(|s| s.impulse_scale)),
-            restitution: F::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.restitution))),
-            // slots past the lanes' points are never read
-            points: [WidePoint::default(); MAX_MANIFOLD_POINTS],
-        });
-        // built in place: a constraint is 3 kB, and assembling its points as an array to move
-        // in took a twentieth of a pile trial in copies
-        let built = out.last_mut().expect("just pushed");
-        for (p, slot) in built.points.iter_mut().enumerate().take(point_count) {
+        // written field by field into a slot kept from earlier steps: a constraint is 6 kB at
+        // eight lanes, and pushing one built whole (its points cleared, then moved) was a
+        // twentieth of a pile trial in copies; slots past the lanes' points are never read
+        if out.len() == *used {
+            out.push(WideContact::empty());
+        }
+        let w = &mut out[*used];
+        *used += 1;
+        w.a = a;
+        w.b = b;
+        w.source = std::array::from_fn(|l| chunk.get(l).copied().unwrap_or(u32::MAX));
+        w.point_count = point_count;
+        w.normal = n;
+        w.tangent = [t1, t2];
+        w.inv_mass_a = ma;
+        w.inv_mass_b = mb;
+        w.friction = F::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.friction)));
+        w.bias_rate = F::from_array(soft.map(|s| s.bias_rate));
+        w.mass_scale = F::from_array(soft.map(|s| s.mass_scale));
+        w.impulse_scale = F::from_array(soft.map(|s| s.impulse_scale));
+        w.restitution = F::from_array(std::array::from_fn(|l| lanes[l].map_or(0.0, |m| m.restitution)));
+        for (p, slot) in w.points.iter_mut().enumerate().take(point_count) {
             *slot = make_point(&frame, &lane_points, p);
+        }
+    }
+}
+
+impl<const N: usize, F: Lanes<N>> WideContact<F, N> {
+    fn empty() -> Self {
+        let zero = V { x: F::ZERO, y: F::ZERO, z: F::ZERO };
+        WideContact {
+            a: [0; N],
+            b: [0; N],
+            source: [u32::MAX; N],
+            point_count: 0,
+            normal: zero,
+            tangent: [zero; 2],
+            inv_mass_a: F::ZERO,
+            inv_mass_b: F::ZERO,
+            friction: F::ZERO,
+            bias_rate: F::ZERO,
+            mass_scale: F::ZERO,
+            impulse_scale: F::ZERO,
+            restitution: F::ZERO,
+            points: [WidePoint::default(); MAX_MANIFOLD_POINTS],
         }
     }
 }

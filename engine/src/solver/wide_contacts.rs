@@ -59,6 +59,9 @@ type F8 = super::lanes::F8;
 #[derive(Default)]
 pub struct WideContacts {
     width: Width,
+    /// constraints of this step: the first `used` of the vector of its width (the rest are
+    /// slots kept from earlier steps, rewritten when needed)
+    used: usize,
     four: Vec<WideContact<F4, 4>>,
     #[cfg(target_arch = "x86_64")]
     eight: Vec<WideContact<F8, 8>>,
@@ -79,9 +82,7 @@ impl WideContacts {
         inv_inertia: &[Mat3],
         dummy_body: u32,
     ) -> usize {
-        self.four.clear();
-        #[cfg(target_arch = "x86_64")]
-        self.eight.clear();
+        self.used = 0;
         self.width = match kernels {
             Kernels::Scalar => Width::None,
             Kernels::Four => Width::Four,
@@ -90,10 +91,10 @@ impl WideContacts {
         let runs = (0..MAX_COLOURS).map(|k| &colouring.order[colouring.run(k)]);
         match self.width {
             Width::None => return 0,
-            Width::Four => runs.for_each(|run| contact_wide::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.four)),
+            Width::Four => runs.for_each(|run| contact_wide::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.four, &mut self.used)),
             // SAFETY: `widest` chose eight lanes because the processor has AVX
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => runs.for_each(|run| unsafe { avx::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.eight) }),
+            Width::Eight => runs.for_each(|run| unsafe { avx::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.eight, &mut self.used) }),
         }
         colouring.runs[MAX_COLOURS]
     }
@@ -101,28 +102,28 @@ impl WideContacts {
     pub fn warm_start(&self, bodies: &mut [BodyState]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::warm_start(&self.four, bodies),
+            Width::Four => contact_wide::warm_start(&self.four[..self.used], bodies),
             // SAFETY (here and below): eight lanes only where the processor has AVX
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::warm_start(&self.eight, bodies) },
+            Width::Eight => unsafe { avx::warm_start(&self.eight[..self.used], bodies) },
         }
     }
 
     pub fn solve<const USE_BIAS: bool>(&mut self, step: &ContactStep, bodies: &mut [BodyState]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::solve::<4, F4, USE_BIAS>(step, &mut self.four, bodies),
+            Width::Four => contact_wide::solve::<4, F4, USE_BIAS>(step, &mut self.four[..self.used], bodies),
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::solve::<USE_BIAS>(step, &mut self.eight, bodies) },
+            Width::Eight => unsafe { avx::solve::<USE_BIAS>(step, &mut self.eight[..self.used], bodies) },
         }
     }
 
     pub fn apply_restitution(&mut self, step: &ContactStep, bodies: &mut [BodyState]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::apply_restitution(step, &mut self.four, bodies),
+            Width::Four => contact_wide::apply_restitution(step, &mut self.four[..self.used], bodies),
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::apply_restitution(step, &mut self.eight, bodies) },
+            Width::Eight => unsafe { avx::apply_restitution(step, &mut self.eight[..self.used], bodies) },
         }
     }
 
@@ -130,9 +131,9 @@ impl WideContacts {
     pub fn store_impulses(&self, manifolds: &mut [Manifold]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::store_impulses(&self.four, manifolds),
+            Width::Four => contact_wide::store_impulses(&self.four[..self.used], manifolds),
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::store_impulses(&self.eight, manifolds) },
+            Width::Eight => unsafe { avx::store_impulses(&self.eight[..self.used], manifolds) },
         }
     }
 }
@@ -160,8 +161,9 @@ mod avx {
         inv_inertia: &[Mat3],
         dummy_body: u32,
         out: &mut Vec<WideContact<F8, 8>>,
+        used: &mut usize,
     ) {
-        contact_wide::prepare(step, manifolds, order, bodies, inv_inertia, dummy_body, out)
+        contact_wide::prepare(step, manifolds, order, bodies, inv_inertia, dummy_body, out, used)
     }
 
     #[target_feature(enable = "avx")]
