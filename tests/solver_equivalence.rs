@@ -41,8 +41,16 @@ fn wide_contact_kernels_match_the_scalar_twins_bitwise() {
         let wide = run(kernels);
         for i in 0..model.body_count() {
             assert_eq!(wide.body_center[i].to_array().map(f32::to_bits), scalar.body_center[i].to_array().map(f32::to_bits), "{kernels:?}: body {i} position");
-            assert_eq!(wide.body_velocity[i].to_array().map(f32::to_bits), scalar.body_velocity[i].to_array().map(f32::to_bits), "{kernels:?}: body {i} velocity");
-            assert_eq!(wide.body_rotation[i].to_array().map(f32::to_bits), scalar.body_rotation[i].to_array().map(f32::to_bits), "{kernels:?}: body {i} rotation");
+            assert_eq!(
+                wide.body_velocity[i].to_array().map(f32::to_bits),
+                scalar.body_velocity[i].to_array().map(f32::to_bits),
+                "{kernels:?}: body {i} velocity"
+            );
+            assert_eq!(
+                wide.body_rotation[i].to_array().map(f32::to_bits),
+                scalar.body_rotation[i].to_array().map(f32::to_bits),
+                "{kernels:?}: body {i} rotation"
+            );
         }
     }
 }

@@ -25,7 +25,7 @@ pub use model::{
     BodyDef, BodyId, BodyKind, CouplingDef, Frame, JointDef, JointId, JointKind, MassDef, MaterialDef, MaterialId, Model, ModelBuilder, ModelError,
     MotorCommand, Settings, ShapeDef, SpringDef,
 };
+pub use solver::Kernels;
 pub use state::{State, Status};
 pub use step::{step, update_contacts, Workspace};
-pub use solver::Kernels;
 pub use world::World;

@@ -59,7 +59,7 @@ pub struct WideContact<F, const N: usize> {
 }
 
 /// Builds wide constraints straight from the manifolds `order` (one colour, as indices into
-/// `manifolds`) into `out` past its first `used`, counting them in `used`: the same values
+/// `manifolds`) into `out` after those it holds: the same values
 /// `contact::prepare` computes, lane by lane, in the same expression order, so the result
 /// equals packing the scalar constraints.
 #[inline(always)]
@@ -70,8 +70,7 @@ pub fn prepare<const N: usize, F: Lanes<N>>(
     bodies: &[BodyState],
     inv_inertia: &[Mat3],
     dummy_body: u32,
-    out: &mut Vec<WideContact<F, N>>,
-    used: &mut usize,
+    out: &mut Slots<F, N>,
 ) {
     for chunk in order.chunks(N) {
         let lanes: [Option<&Manifold>; N] = std::array::from_fn(|l| chunk.get(l).map(|&k| &manifolds[k as usize]));
@@ -94,11 +93,7 @@ pub fn prepare<const N: usize, F: Lanes<N>>(
         // written field by field into a slot kept from earlier steps: a constraint is 6 kB at
         // eight lanes, and pushing one built whole (its points cleared, then moved) was a
         // twentieth of a pile trial in copies; slots past the lanes' points are never read
-        if out.len() == *used {
-            out.push(WideContact::empty());
-        }
-        let w = &mut out[*used];
-        *used += 1;
+        let w = out.next();
         w.a = a;
         w.b = b;
         w.source = std::array::from_fn(|l| chunk.get(l).copied().unwrap_or(u32::MAX));
@@ -115,6 +110,35 @@ pub fn prepare<const N: usize, F: Lanes<N>>(
         for (p, slot) in w.points.iter_mut().enumerate().take(point_count) {
             *slot = make_point(&frame, &lane_points, p);
         }
+    }
+}
+
+/// The wide constraints of a step: the first `used` of `all`, the rest slots kept from earlier
+/// steps to be written over.
+#[derive(Default)]
+pub struct Slots<F, const N: usize> {
+    all: Vec<WideContact<F, N>>,
+    used: usize,
+}
+
+impl<const N: usize, F: Lanes<N>> Slots<F, N> {
+    pub fn clear(&mut self) {
+        self.used = 0;
+    }
+    pub fn used(&self) -> &[WideContact<F, N>] {
+        &self.all[..self.used]
+    }
+    pub fn used_mut(&mut self) -> &mut [WideContact<F, N>] {
+        &mut self.all[..self.used]
+    }
+    /// The next slot, to be written field by field.
+    #[inline(always)]
+    fn next(&mut self) -> &mut WideContact<F, N> {
+        if self.all.len() == self.used {
+            self.all.push(WideContact::empty());
+        }
+        self.used += 1;
+        &mut self.all[self.used - 1]
     }
 }
 

@@ -176,12 +176,44 @@ mod x86 {
     }
 
     register_lanes!(
-        F4, __m128, 4, _mm_set1_ps, _mm_loadu_ps, _mm_storeu_ps, _mm_add_ps, _mm_sub_ps, _mm_mul_ps, _mm_div_ps, _mm_max_ps, _mm_min_ps, _mm_sqrt_ps,
-        _mm_and_ps, _mm_andnot_ps, _mm_or_ps, _mm_xor_ps, cmpgt4
+        F4,
+        __m128,
+        4,
+        _mm_set1_ps,
+        _mm_loadu_ps,
+        _mm_storeu_ps,
+        _mm_add_ps,
+        _mm_sub_ps,
+        _mm_mul_ps,
+        _mm_div_ps,
+        _mm_max_ps,
+        _mm_min_ps,
+        _mm_sqrt_ps,
+        _mm_and_ps,
+        _mm_andnot_ps,
+        _mm_or_ps,
+        _mm_xor_ps,
+        cmpgt4
     );
     register_lanes!(
-        F8, __m256, 8, _mm256_set1_ps, _mm256_loadu_ps, _mm256_storeu_ps, _mm256_add_ps, _mm256_sub_ps, _mm256_mul_ps, _mm256_div_ps, _mm256_max_ps,
-        _mm256_min_ps, _mm256_sqrt_ps, _mm256_and_ps, _mm256_andnot_ps, _mm256_or_ps, _mm256_xor_ps, cmpgt8
+        F8,
+        __m256,
+        8,
+        _mm256_set1_ps,
+        _mm256_loadu_ps,
+        _mm256_storeu_ps,
+        _mm256_add_ps,
+        _mm256_sub_ps,
+        _mm256_mul_ps,
+        _mm256_div_ps,
+        _mm256_max_ps,
+        _mm256_min_ps,
+        _mm256_sqrt_ps,
+        _mm256_and_ps,
+        _mm256_andnot_ps,
+        _mm256_or_ps,
+        _mm256_xor_ps,
+        cmpgt8
     );
 }
 

@@ -10,7 +10,7 @@ use glam::Mat3;
 
 use super::colour::{Colouring, MAX_COLOURS};
 use super::contact::ContactStep;
-use super::contact_wide::{self, WideContact};
+use super::contact_wide::{self, Slots, WideContact};
 use super::lanes::F4;
 use crate::collide::Manifold;
 use crate::state::BodyState;
@@ -59,12 +59,9 @@ type F8 = super::lanes::F8;
 #[derive(Default)]
 pub struct WideContacts {
     width: Width,
-    /// constraints of this step: the first `used` of the vector of its width (the rest are
-    /// slots kept from earlier steps, rewritten when needed)
-    used: usize,
-    four: Vec<WideContact<F4, 4>>,
+    four: Slots<F4, 4>,
     #[cfg(target_arch = "x86_64")]
-    eight: Vec<WideContact<F8, 8>>,
+    eight: Slots<F8, 8>,
 }
 
 impl WideContacts {
@@ -82,7 +79,9 @@ impl WideContacts {
         inv_inertia: &[Mat3],
         dummy_body: u32,
     ) -> usize {
-        self.used = 0;
+        self.four.clear();
+        #[cfg(target_arch = "x86_64")]
+        self.eight.clear();
         self.width = match kernels {
             Kernels::Scalar => Width::None,
             Kernels::Four => Width::Four,
@@ -91,10 +90,10 @@ impl WideContacts {
         let runs = (0..MAX_COLOURS).map(|k| &colouring.order[colouring.run(k)]);
         match self.width {
             Width::None => return 0,
-            Width::Four => runs.for_each(|run| contact_wide::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.four, &mut self.used)),
+            Width::Four => runs.for_each(|run| contact_wide::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.four)),
             // SAFETY: `widest` chose eight lanes because the processor has AVX
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => runs.for_each(|run| unsafe { avx::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.eight, &mut self.used) }),
+            Width::Eight => runs.for_each(|run| unsafe { avx::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.eight) }),
         }
         colouring.runs[MAX_COLOURS]
     }
@@ -102,28 +101,28 @@ impl WideContacts {
     pub fn warm_start(&self, bodies: &mut [BodyState]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::warm_start(&self.four[..self.used], bodies),
+            Width::Four => contact_wide::warm_start(self.four.used(), bodies),
             // SAFETY (here and below): eight lanes only where the processor has AVX
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::warm_start(&self.eight[..self.used], bodies) },
+            Width::Eight => unsafe { avx::warm_start(self.eight.used(), bodies) },
         }
     }
 
     pub fn solve<const USE_BIAS: bool>(&mut self, step: &ContactStep, bodies: &mut [BodyState]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::solve::<4, F4, USE_BIAS>(step, &mut self.four[..self.used], bodies),
+            Width::Four => contact_wide::solve::<4, F4, USE_BIAS>(step, self.four.used_mut(), bodies),
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::solve::<USE_BIAS>(step, &mut self.eight[..self.used], bodies) },
+            Width::Eight => unsafe { avx::solve::<USE_BIAS>(step, self.eight.used_mut(), bodies) },
         }
     }
 
     pub fn apply_restitution(&mut self, step: &ContactStep, bodies: &mut [BodyState]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::apply_restitution(step, &mut self.four[..self.used], bodies),
+            Width::Four => contact_wide::apply_restitution(step, self.four.used_mut(), bodies),
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::apply_restitution(step, &mut self.eight[..self.used], bodies) },
+            Width::Eight => unsafe { avx::apply_restitution(step, self.eight.used_mut(), bodies) },
         }
     }
 
@@ -131,9 +130,9 @@ impl WideContacts {
     pub fn store_impulses(&self, manifolds: &mut [Manifold]) {
         match self.width {
             Width::None => {}
-            Width::Four => contact_wide::store_impulses(&self.four[..self.used], manifolds),
+            Width::Four => contact_wide::store_impulses(self.four.used(), manifolds),
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => unsafe { avx::store_impulses(&self.eight[..self.used], manifolds) },
+            Width::Eight => unsafe { avx::store_impulses(self.eight.used(), manifolds) },
         }
     }
 }
@@ -160,10 +159,9 @@ mod avx {
         bodies: &[BodyState],
         inv_inertia: &[Mat3],
         dummy_body: u32,
-        out: &mut Vec<WideContact<F8, 8>>,
-        used: &mut usize,
+        out: &mut Slots<F8, 8>,
     ) {
-        contact_wide::prepare(step, manifolds, order, bodies, inv_inertia, dummy_body, out, used)
+        contact_wide::prepare(step, manifolds, order, bodies, inv_inertia, dummy_body, out)
     }
 
     #[target_feature(enable = "avx")]
