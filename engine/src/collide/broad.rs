@@ -1,7 +1,10 @@
 //! Broad phase: sort-and-sweep along world x over each body's bounding box grown by its
 //! speculative margin. Built anew every step: for 10 to 500 bodies a sort is cheaper than
 //! maintaining a tree, and a sort keyed by (min x, body index) is deterministic.
-//! Half-spaces have unbounded boxes and are tested against every moving body directly.
+//! Static boxes (a bin's walls) are left out of the sweep and tested against each moving body
+//! directly: a wall runs the length of its bin, so swept it passed over every object there
+//! (a third of a pile trial's sweep). Half-spaces have unbounded boxes and are tested the same
+//! way.
 
 use glam::Vec3;
 
@@ -13,6 +16,9 @@ pub struct BroadPhase {
     lower: Vec<Vec3>,
     upper: Vec<Vec3>,
     order: Vec<(f32, u32)>,
+    /// static bodies other than half-spaces, and the moving bodies, this step
+    statics: Vec<u32>,
+    active: Vec<u32>,
     /// candidate pairs (a < b), sorted
     pub pairs: Vec<(BodyId, BodyId)>,
 }
@@ -45,6 +51,8 @@ impl BroadPhase {
         self.lower.clear();
         self.upper.clear();
         self.order.clear();
+        self.statics.clear();
+        self.active.clear();
         self.pairs.clear();
         for i in 0..n {
             let shape = &model.body_shape[i];
@@ -52,8 +60,16 @@ impl BroadPhase {
             let half = shape.world_half_extents(state.body_rotation[i]) + Vec3::splat(margin[i]);
             self.lower.push(origin - half);
             self.upper.push(origin + half);
-            if shape.kind != crate::model::ShapeKind::HalfSpace {
+            if shape.kind == crate::model::ShapeKind::HalfSpace {
+                continue;
+            }
+            if model.body_kind[i] == BodyKind::Static {
+                self.statics.push(i as u32);
+            } else {
                 self.order.push((origin.x - half.x, i as u32));
+                if is_active(model, state, i) {
+                    self.active.push(i as u32);
+                }
             }
         }
         self.order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -81,13 +97,28 @@ impl BroadPhase {
             }
         }
 
+        // static boxes against every active body
+        for &s in &self.statics {
+            let s = s as usize;
+            let (lo_s, hi_s) = (self.lower[s], self.upper[s]);
+            for &i in &self.active {
+                let i = i as usize;
+                let (lo_i, hi_i) = (self.lower[i], self.upper[i]);
+                let apart = lo_s.x > hi_i.x || lo_i.x > hi_s.x || lo_s.y > hi_i.y || lo_i.y > hi_s.y || lo_s.z > hi_i.z || lo_i.z > hi_s.z;
+                if !apart && may_collide(model, s, i) {
+                    self.pairs.push((s.min(i) as BodyId, s.max(i) as BodyId));
+                }
+            }
+        }
+
         // half-spaces against every active body whose box reaches below the plane
         for &h in &model.half_spaces {
             let h = h as usize;
             let normal = state.body_rotation[h] * Vec3::Z;
             let offset = normal.dot(state.body_center[h]);
-            for i in 0..n {
-                if i == h || !is_active(model, state, i) || !may_collide(model, h, i) {
+            for &i in &self.active {
+                let i = i as usize;
+                if !may_collide(model, h, i) {
                     continue;
                 }
                 let centre = 0.5 * (self.lower[i] + self.upper[i]);
