@@ -49,7 +49,11 @@ pub trait Lanes<const N: usize>: Copy + Default + Debug + Add<Output = Self> + S
 }
 
 #[cfg(target_arch = "x86_64")]
-pub use x86::{F4, F8};
+pub use x86::F4;
+// not public: its operations are AVX instructions, which only the kernels compiled for them
+// may run, and only once the processor is known to have them
+#[cfg(target_arch = "x86_64")]
+pub(crate) use x86::F8;
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
@@ -58,7 +62,7 @@ mod x86 {
     //! SAFETY (every intrinsic in this module): SSE2 is part of the x86_64 baseline. The AVX
     //! instructions of `F8` exist only on processors that have AVX: `F8` is used only by the
     //! 8-lane kernels, which are compiled with AVX enabled and called only once
-    //! `is_x86_feature_detected!("avx")` said yes (`super::super::kernels`).
+    //! `is_x86_feature_detected!("avx")` said yes (`solver::wide_contacts`).
     use super::Lanes;
     use core::arch::x86_64::*;
     use std::ops::{Add, Mul, Neg, Sub};
