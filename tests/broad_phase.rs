@@ -8,23 +8,9 @@ mod common;
 use common::*;
 use mogbench::engine::collide::{is_active, may_collide, BroadPhase};
 use mogbench::engine::model::ShapeKind;
-use mogbench::engine::{step, BodyDef, BodyKind, Model, ModelBuilder, Quat, ShapeDef, State, Vec3, Workspace};
+use mogbench::engine::{step, Model, Quat, ShapeDef, State, Vec3, Workspace};
 
 const MARGIN: f32 = 0.002;
-
-/// The second bin's walls, its inner floor `w` x `d` centred at (0, `y`).
-fn bin_at(b: &mut ModelBuilder, m: mogbench::engine::MaterialId, y: f32, w: f32, d: f32, height: f32) {
-    let (t, hz) = (0.005, 0.5 * height);
-    let walls = [
-        (Vec3::new(0.5 * w + t, y, hz), Vec3::new(t, 0.5 * d + 2.0 * t, hz)),
-        (Vec3::new(-0.5 * w - t, y, hz), Vec3::new(t, 0.5 * d + 2.0 * t, hz)),
-        (Vec3::new(0.0, y + 0.5 * d + t, hz), Vec3::new(0.5 * w, t, hz)),
-        (Vec3::new(0.0, y - 0.5 * d - t, hz), Vec3::new(0.5 * w, t, hz)),
-    ];
-    for (k, (p, h)) in walls.into_iter().enumerate() {
-        b.add_body(BodyDef::new(format!("target_wall_{k}"), BodyKind::Static, ShapeDef::Box { half_extents: h }).with_material(m).at(p, Quat::IDENTITY));
-    }
-}
 
 /// Every pair (a < b) of bodies other than half-spaces whose boxes, grown by `MARGIN`,
 /// overlap, with a moving body, that may collide: tested one by one.
@@ -55,7 +41,7 @@ fn the_broad_phase_finds_the_pairs_that_testing_one_by_one_finds() {
     let m = material(&mut b, "m", 0.5, 0.0);
     let ground = ground(&mut b, m);
     bin(&mut b, m, 0.30, 0.20, 0.10);
-    bin_at(&mut b, m, 0.45, 0.30, 0.20, 0.10);
+    bin_at(&mut b, m, "target_wall", 0.45, 0.30, 0.20, 0.10);
     let shapes = [
         cube(0.0175),
         ShapeDef::Sphere { radius: 0.0175 },

@@ -32,16 +32,21 @@ pub fn cube(half: f32) -> ShapeDef {
 
 /// An open bin of four static walls 0.01 m thick around an inner floor `w` x `d`.
 pub fn bin(b: &mut ModelBuilder, m: MaterialId, w: f32, d: f32, height: f32) {
+    bin_at(b, m, "wall", 0.0, w, d, height);
+}
+
+/// `bin`'s walls (named `name_0` .. `name_3`) around an inner floor centred at (0, `y`).
+pub fn bin_at(b: &mut ModelBuilder, m: MaterialId, name: &str, y: f32, w: f32, d: f32, height: f32) {
     let t = 0.005;
     let hz = 0.5 * height;
     let walls = [
-        (Vec3::new(0.5 * w + t, 0.0, hz), Vec3::new(t, 0.5 * d + 2.0 * t, hz)),
-        (Vec3::new(-0.5 * w - t, 0.0, hz), Vec3::new(t, 0.5 * d + 2.0 * t, hz)),
-        (Vec3::new(0.0, 0.5 * d + t, hz), Vec3::new(0.5 * w, t, hz)),
-        (Vec3::new(0.0, -0.5 * d - t, hz), Vec3::new(0.5 * w, t, hz)),
+        (Vec3::new(0.5 * w + t, y, hz), Vec3::new(t, 0.5 * d + 2.0 * t, hz)),
+        (Vec3::new(-0.5 * w - t, y, hz), Vec3::new(t, 0.5 * d + 2.0 * t, hz)),
+        (Vec3::new(0.0, y + 0.5 * d + t, hz), Vec3::new(0.5 * w, t, hz)),
+        (Vec3::new(0.0, y - 0.5 * d - t, hz), Vec3::new(0.5 * w, t, hz)),
     ];
     for (k, (p, h)) in walls.into_iter().enumerate() {
-        b.add_body(BodyDef::new(format!("wall_{k}"), BodyKind::Static, ShapeDef::Box { half_extents: h }).with_material(m).at(p, Quat::IDENTITY));
+        b.add_body(BodyDef::new(format!("{name}_{k}"), BodyKind::Static, ShapeDef::Box { half_extents: h }).with_material(m).at(p, Quat::IDENTITY));
     }
 }
 

@@ -103,8 +103,7 @@ impl BroadPhase {
             let (lo_s, hi_s) = (self.lower[s], self.upper[s]);
             for &i in &self.active {
                 let i = i as usize;
-                let (lo_i, hi_i) = (self.lower[i], self.upper[i]);
-                let apart = lo_s.x > hi_i.x || lo_i.x > hi_s.x || lo_s.y > hi_i.y || lo_i.y > hi_s.y || lo_s.z > hi_i.z || lo_i.z > hi_s.z;
+                let apart = lo_s.cmpgt(self.upper[i]).any() || self.lower[i].cmpgt(hi_s).any();
                 if !apart && may_collide(model, s, i) {
                     self.pairs.push((s.min(i) as BodyId, s.max(i) as BodyId));
                 }

@@ -11,6 +11,7 @@
 
 use glam::Vec3;
 
+use super::colour::{Colouring, MAX_COLOURS};
 use super::contact::{rotation_vector, ContactStep};
 use super::lanes::{Lanes, M, V};
 use crate::collide::MAX_MANIFOLD_POINTS;
@@ -58,21 +59,23 @@ pub struct WideContact<F, const N: usize> {
     pub points: [WidePoint<F>; MAX_MANIFOLD_POINTS],
 }
 
-/// Builds wide constraints straight from the manifolds `order` (one colour, as indices into
-/// `manifolds`) into `out` after those it holds: the same values
+/// Builds wide constraints straight from the manifolds of every colour of `colouring` (whose
+/// `order` holds manifold indices) into `out` after those it holds: the same values
 /// `contact::prepare` computes, lane by lane, in the same expression order, so the result
-/// equals packing the scalar constraints.
+/// equals packing the scalar constraints. The last of `bodies` is the fixed body that empty
+/// lanes point at (`step::prepare_bodies` puts it there).
 #[inline(always)]
 pub fn prepare<const N: usize, F: Lanes<N>>(
     step: &ContactStep,
     manifolds: &[Manifold],
-    order: &[u32],
+    colouring: &Colouring,
     bodies: &[BodyState],
     inv_inertia: &[Mat3],
-    dummy_body: u32,
     out: &mut Slots<F, N>,
 ) {
-    for chunk in order.chunks(N) {
+    let dummy_body = (bodies.len() - 1) as u32;
+    let chunks = (0..MAX_COLOURS).flat_map(|k| colouring.order[colouring.run(k)].chunks(N));
+    for chunk in chunks {
         let lanes: [Option<&Manifold>; N] = std::array::from_fn(|l| chunk.get(l).map(|&k| &manifolds[k as usize]));
         let a: [u32; N] = std::array::from_fn(|l| lanes[l].map_or(dummy_body, |m| m.a));
         let b: [u32; N] = std::array::from_fn(|l| lanes[l].map_or(dummy_body, |m| m.b));

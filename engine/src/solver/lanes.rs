@@ -78,6 +78,19 @@ mod x86 {
         _mm256_cmp_ps::<_CMP_GT_OQ>(a, b)
     }
 
+    /// `impl $trait for $name` by the register intrinsic `$intrinsic`
+    macro_rules! lane_operator {
+        ($name:ident, $trait:ident, $f:ident, $intrinsic:ident) => {
+            impl $trait for $name {
+                type Output = $name;
+                #[inline(always)]
+                fn $f(self, rhs: $name) -> $name {
+                    $name(unsafe { $intrinsic(self.0, rhs.0) })
+                }
+            }
+        };
+    }
+
     macro_rules! register_lanes {
         ($name:ident, $reg:ty, $n:literal, $set1:ident, $loadu:ident, $storeu:ident, $add:ident, $sub:ident, $mul:ident, $div:ident,
          $max:ident, $min:ident, $sqrt:ident, $and:ident, $andnot:ident, $or:ident, $xor:ident, $cmpgt:ident) => {
@@ -103,29 +116,9 @@ mod x86 {
                 }
             }
 
-            impl Add for $name {
-                type Output = $name;
-                #[inline(always)]
-                fn add(self, rhs: $name) -> $name {
-                    $name(unsafe { $add(self.0, rhs.0) })
-                }
-            }
-
-            impl Sub for $name {
-                type Output = $name;
-                #[inline(always)]
-                fn sub(self, rhs: $name) -> $name {
-                    $name(unsafe { $sub(self.0, rhs.0) })
-                }
-            }
-
-            impl Mul for $name {
-                type Output = $name;
-                #[inline(always)]
-                fn mul(self, rhs: $name) -> $name {
-                    $name(unsafe { $mul(self.0, rhs.0) })
-                }
-            }
+            lane_operator!($name, Add, add, $add);
+            lane_operator!($name, Sub, sub, $sub);
+            lane_operator!($name, Mul, mul, $mul);
 
             impl Neg for $name {
                 type Output = $name;

@@ -68,7 +68,6 @@ impl WideContacts {
     /// Builds the constraints of every colour of `colouring` (whose `order` holds manifold
     /// indices) at the width `kernels` asks for. Returns where in `colouring.order` the
     /// constraints left to the scalar kernels start: the overflow run, or all of them.
-    #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
         kernels: Kernels,
@@ -77,7 +76,6 @@ impl WideContacts {
         colouring: &Colouring,
         bodies: &[BodyState],
         inv_inertia: &[Mat3],
-        dummy_body: u32,
     ) -> usize {
         self.four.clear();
         #[cfg(target_arch = "x86_64")]
@@ -87,13 +85,12 @@ impl WideContacts {
             Kernels::Four => Width::Four,
             Kernels::Widest => widest(),
         };
-        let runs = (0..MAX_COLOURS).map(|k| &colouring.order[colouring.run(k)]);
         match self.width {
             Width::None => return 0,
-            Width::Four => runs.for_each(|run| contact_wide::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.four)),
+            Width::Four => contact_wide::prepare(step, manifolds, colouring, bodies, inv_inertia, &mut self.four),
             // SAFETY: `widest` chose eight lanes because the processor has AVX
             #[cfg(target_arch = "x86_64")]
-            Width::Eight => runs.for_each(|run| unsafe { avx::prepare(step, manifolds, run, bodies, inv_inertia, dummy_body, &mut self.eight) }),
+            Width::Eight => unsafe { avx::prepare(step, manifolds, colouring, bodies, inv_inertia, &mut self.eight) },
         }
         colouring.runs[MAX_COLOURS]
     }
@@ -152,16 +149,8 @@ mod avx {
     use super::*;
 
     #[target_feature(enable = "avx")]
-    pub fn prepare(
-        step: &ContactStep,
-        manifolds: &[Manifold],
-        order: &[u32],
-        bodies: &[BodyState],
-        inv_inertia: &[Mat3],
-        dummy_body: u32,
-        out: &mut Slots<F8, 8>,
-    ) {
-        contact_wide::prepare(step, manifolds, order, bodies, inv_inertia, dummy_body, out)
+    pub fn prepare(step: &ContactStep, manifolds: &[Manifold], colouring: &Colouring, bodies: &[BodyState], inv_inertia: &[Mat3], out: &mut Slots<F8, 8>) {
+        contact_wide::prepare(step, manifolds, colouring, bodies, inv_inertia, out)
     }
 
     #[target_feature(enable = "avx")]

@@ -160,8 +160,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     }
     // wide: one wide constraint per four or eight manifolds of a colour, the overflow
     // scalar; scalar: every constraint scalar, in the same order
-    let dummy = (ws.bodies.len() - 1) as u32;
-    let scalar_from = ws.wide_contacts.prepare(ws.kernels, &contact_step, manifolds, &ws.colouring, &ws.bodies, &ws.inv_inertia, dummy);
+    let scalar_from = ws.wide_contacts.prepare(ws.kernels, &contact_step, manifolds, &ws.colouring, &ws.bodies, &ws.inv_inertia);
     ws.contacts.clear();
     for &k in &ws.colouring.order[scalar_from..] {
         ws.contacts.push(contact::prepare(&contact_step, &manifolds[k as usize], k, &ws.bodies, &ws.inv_inertia));
