@@ -11,9 +11,10 @@
 //! and fingers would meet that one first; so is one whose objects do not stand level, where
 //! the pads' squeeze cannot pass from one to the next), lays the closing axis along their principal
 //! direction, and keeps the candidate whose set spans the least, fits the opening and sweeps
-//! in exactly p. The TCP goes to the set's centre in the plane, 0.3 half-heights above the
-//! set's mean centre (the fingertips then stop short of the layer below), never lower than
-//! the fingertips allow above the floor; a plan whose pads, at that height, would meet the set
+//! in exactly p. The TCP goes to the set's centre in the plane, where the fingers meet flat-
+//! sided objects 0.3 half-heights above their mean centre (the fingertips then stop short of
+//! the layer below) and round ones at their widest section, never lower than the fingertips
+//! allow above the floor; a plan whose pads, at that height, would meet the set
 //! above its lowest centre is infeasible.
 //!
 //! A single pick also turns the closing axis up to 15 degrees off the object's faces (not an
@@ -106,12 +107,24 @@ pub(super) fn centroid(set: &[&ObservedObject]) -> Vec2 {
 /// surfaces, single picks, 13 to 20), Barrett 124 to 125.
 const FLOOR_GAP: f32 = 0.001;
 
-/// The TCP's height for grasping `set`: a little above the mean centre height, so the
-/// fingertips stop short of the layer below, and never lower than the open fingers, reaching
-/// `reach` below the TCP, allow: `FLOOR_GAP` above the floor [m].
+/// The TCP's height for grasping `set`: where the fingers meet each object `contact_rise` of
+/// its half height above its centre, on average, and never lower than the open fingers,
+/// reaching `reach` below the TCP, allow: `FLOOR_GAP` above the floor [m].
 pub(super) fn grasp_height(set: &[&ObservedObject], hand: &HandEnvelope, reach: f32) -> f32 {
-    let z = set.iter().map(|o| o.position.z + 0.3 * o.half_extents.z).sum::<f32>() / set.len() as f32 + hand.contact_below;
+    let z = set.iter().map(|o| o.position.z + contact_rise(o) * o.half_extents.z).sum::<f32>() / set.len() as f32 + hand.contact_below;
     z.max(reach + FLOOR_GAP)
+}
+
+/// Where the fingers meet `o`, in half heights above its centre. A flat-sided object a
+/// little above it, so the fingertips stop short of the layer below. A round one at its
+/// widest section: met above it, the pads press on a surface that leans away from them, and
+/// fingertips that rise as they close (the Barrett's) ride up over it and shove it out.
+fn contact_rise(o: &ObservedObject) -> f32 {
+    if o.rounded {
+        0.0
+    } else {
+        0.3
+    }
 }
 
 /// Objects inside the swept box of a grasp at (centre, yaw, opening).
@@ -627,6 +640,28 @@ mod tests {
             assert!((shift - off).abs() < 1e-5, "rounded {}: centre {shift} m off the object across the closing axis: {plan:?}", object.rounded);
         }
         assert!((hand.pinch_offset - 0.0125).abs() < 1e-6);
+    }
+
+    /// Each hand meets a ball at its widest section, the TCP `contact_below` over its centre,
+    /// and a cube of the same size 0.3 half heights higher, both no lower than the floor allows.
+    #[test]
+    fn a_ball_is_met_at_its_equator_and_a_cube_above_its_middle() {
+        for hand in [barrett(), hand("robotiq_2f85")] {
+            let cube = cube_at(0.0, 0.0, 0.0);
+            let ball = ObservedObject { rounded: true, ..cube };
+            for (object, rise) in [(ball, 0.0), (cube, 0.3 * cube.half_extents.z)] {
+                let plan = SinglePick.plan(&observation(vec![object]), &hand, 1).unwrap();
+                let floor_limit = hand.reach_below_at(plan.opening) + FLOOR_GAP;
+                let expected = (object.position.z + rise + hand.contact_below).max(floor_limit);
+                assert!((plan.position.z - expected).abs() < 1e-6, "{} rounded {}: TCP at {} m, not {expected}", hand.name, object.rounded, plan.position.z);
+            }
+        }
+        // the Barrett's fingertips reach little below its TCP: there the rule decides
+        let hand = barrett();
+        let z = |o: ObservedObject| SinglePick.plan(&observation(vec![o]), &hand, 1).unwrap().position.z;
+        let cube = cube_at(0.0, 0.0, 0.0);
+        let (ball_z, cube_z) = (z(ObservedObject { rounded: true, ..cube }), z(cube));
+        assert!(ball_z < cube_z - 0.004, "ball {ball_z} m, cube {cube_z} m");
     }
 
     #[test]
