@@ -179,7 +179,7 @@ pub fn opo_round(
         x: target.x as f64,
         y: target.y as f64,
         z: target.z as f64,
-        yaw: plan.yaw as f64,
+        yaw: wrapped(plan.yaw),
         aperture: aperture(plan),
         grip_force: plan.force as f64,
         feasible: planned.feasible,
@@ -192,11 +192,19 @@ pub fn opo_round(
         held: stages.after_hold,
         plan_x: unperturbed.position.x as f64,
         plan_y: unperturbed.position.y as f64,
-        plan_yaw: unperturbed.yaw as f64,
+        plan_yaw: wrapped(unperturbed.yaw),
         plan_aperture: aperture(&unperturbed),
         observation: super::recorder::Recorder::round_observation(world),
     };
     Ok(RoundOutcome { record, held: in_hand, closed_at: unperturbed.position.truncate() })
+}
+
+/// A yaw as the rounds table records it, in [-pi, pi) [rad]: planners turn their closing
+/// axes freely (the Barrett's by up to 285 degrees off an object's faces), and a table of
+/// angles past a full turn reads as a bug.
+fn wrapped(yaw: f32) -> f64 {
+    use std::f32::consts::{PI, TAU};
+    ((yaw + PI).rem_euclid(TAU) - PI) as f64
 }
 
 /// `relook`'s plan, its pushes dropped (a round pushes once). When it plans nothing the grasp
