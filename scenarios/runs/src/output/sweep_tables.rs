@@ -102,7 +102,7 @@ table! {
         y: f64 ["m"] = r.y,
         /// grasp pose: tool centre point, world z
         z: f64 ["m"] = r.z,
-        /// grasp pose: yaw about world z
+        /// grasp pose: yaw about world z of the closing axis, in [-pi, pi)
         yaw: f64 ["rad"] = r.yaw,
         /// planned aperture [m] (Robotiq, Barrett) or pre-shape synergy [-1..1] (SoftHand-2)
         aperture: f64 [""] = r.aperture,
@@ -128,7 +128,7 @@ table! {
         plan_x: f64 ["m"] = r.plan_x,
         /// the planned TCP world y (equal to `y` without exploration)
         plan_y: f64 ["m"] = r.plan_y,
-        /// the planned yaw (equal to `yaw` without exploration)
+        /// the planned yaw, in [-pi, pi) (equal to `yaw` without exploration)
         plan_yaw: f64 ["rad"] = r.plan_yaw,
         /// the planned aperture or pre-shape (equal to `aperture` without exploration)
         plan_aperture: f64 [""] = r.plan_aperture,
