@@ -194,12 +194,10 @@ fn recording_changes_no_other_table_and_gives_every_round_one_observation() {
     let settings = by_trial("settings");
     let protocol = by_trial("protocol");
     // every yaw the rounds table records lies in [-pi, pi), the Barrett's turned grasps too
+    // (pi as f32 is 9e-8 past pi as f64)
+    let pi = std::f32::consts::PI as f64;
     for name in ["yaw", "plan_yaw"] {
-        for value in rounds.column(name) {
-            // floats are read back as their bits
-            let yaw = f64::from_bits(u64::from_str_radix(value, 16).unwrap());
-            // pi as f32 is 9e-8 past pi as f64
-            let pi = std::f32::consts::PI as f64;
+        for yaw in rounds.floats(name) {
             assert!((-pi..pi).contains(&yaw), "{name} {yaw} outside [-pi, pi)");
         }
     }

@@ -14,7 +14,7 @@ use runs::report::svg;
 use runs::run_sweep;
 use runs::sweep::{NoProgress, Plan, RunOptions, Shard, Sweep};
 use sweep_support::fake::FakeRunner;
-use sweep_support::{read_files, scratch, Rows};
+use sweep_support::{cell_float, float_cell, read_files, scratch, Rows};
 
 const SWEPT: &str = r#"
 name = "plots"
@@ -65,12 +65,8 @@ fn rows_by_cell(out: &Path, sweep: &Sweep) -> BTreeMap<u32, BTreeMap<String, Str
     by_cell
 }
 
-fn bits(x: f64) -> String {
-    format!("{:016x}", x.to_bits())
-}
-
 fn value(row: &BTreeMap<String, String>, column: &str) -> f64 {
-    f64::from_bits(u64::from_str_radix(&row[column], 16).unwrap())
+    cell_float(&row[column])
 }
 
 fn column_of(metric: Metric) -> &'static str {
@@ -110,7 +106,7 @@ fn every_plotted_value_is_the_summary_row_of_its_cell() {
                                 assert_eq!(row["scenario"], s, "{}", f.name);
                                 assert_eq!(
                                     (&row[column], &row[&format!("{column}_lo")], &row[&format!("{column}_hi")]),
-                                    (&bits(p.estimate.value), &bits(p.estimate.lo), &bits(p.estimate.hi)),
+                                    (&float_cell(p.estimate.value), &float_cell(p.estimate.lo), &float_cell(p.estimate.hi)),
                                     "{} cell {}",
                                     f.name,
                                     p.cell
@@ -148,7 +144,7 @@ fn every_plotted_value_is_the_summary_row_of_its_cell() {
                         assert_eq!(row["scenario"], s);
                         if f.name.ends_with("-phases") {
                             for (layer, v) in bars.layers.iter().zip(&bar.values) {
-                                assert_eq!(row[&format!("t_{layer}")], bits(*v), "{} cell {}", f.name, bar.cell);
+                                assert_eq!(row[&format!("t_{layer}")], float_cell(*v), "{} cell {}", f.name, bar.cell);
                             }
                         } else {
                             let counts: Vec<f64> = bars.layers.iter().map(|l| row[&format!("failure_{l}")].parse::<f64>().unwrap()).collect();

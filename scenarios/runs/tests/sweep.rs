@@ -8,7 +8,7 @@ use std::path::Path;
 
 use runs::run_sweep;
 use runs::sweep::{self, dataset, NoProgress, Plan, RunOptions, Shard, SweepErrorKind};
-use sweep_support::{assert_same, read_table, scratch, small, Rows, SeedRunner};
+use sweep_support::{assert_same, float_cell, read_table, scratch, small, Rows, SeedRunner};
 
 fn options(out: &Path, threads: usize) -> RunOptions {
     RunOptions { threads: Some(threads), part_trials: 7, ..RunOptions::new(out) }
@@ -278,7 +278,6 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
     };
 
     let columns = ["protocol", "hand", "object", "scenario", "target", "variant"];
-    let bits = |x: f64| format!("{:016x}", x.to_bits());
     let mut checked = 0;
     for (cell, records) in plan.cells.iter().zip(&by_cell) {
         let calibration = SopCalibration::from_records(&[sibling(cell, Protocol::Opo), sibling(cell, Protocol::Apt)].concat());
@@ -309,7 +308,7 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
             ("t_sog", m.t_sog),
             ("t_sopt", m.t_sopt),
         ] {
-            assert_eq!(summary.column(column)[row], bits(value), "{what}: summary {column} against scenarios::metrics ({value})");
+            assert_eq!(summary.column(column)[row], float_cell(value), "{what}: summary {column} against scenarios::metrics ({value})");
         }
         assert_eq!(summary.column("n_used")[row], m.n_total.to_string(), "{what}");
 

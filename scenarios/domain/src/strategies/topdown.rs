@@ -646,22 +646,22 @@ mod tests {
     /// and a cube of the same size 0.3 half heights higher, both no lower than the floor allows.
     #[test]
     fn a_ball_is_met_at_its_equator_and_a_cube_above_its_middle() {
-        for hand in [barrett(), hand("robotiq_2f85")] {
-            let cube = cube_at(0.0, 0.0, 0.0);
-            let ball = ObservedObject { rounded: true, ..cube };
-            for (object, rise) in [(ball, 0.0), (cube, 0.3 * cube.half_extents.z)] {
+        let cube = cube_at(0.0, 0.0, 0.0);
+        let ball = ObservedObject { rounded: true, ..cube };
+        // the Barrett's fingertips reach little below its TCP: there the rule decides, not the
+        // floor
+        for (hand, above_the_floor) in [(barrett(), true), (hand("robotiq_2f85"), false)] {
+            let [ball_z, cube_z] = [(ball, 0.0), (cube, 0.3 * cube.half_extents.z)].map(|(object, rise)| {
                 let plan = SinglePick.plan(&observation(vec![object]), &hand, 1).unwrap();
                 let floor_limit = hand.reach_below_at(plan.opening) + FLOOR_GAP;
                 let expected = (object.position.z + rise + hand.contact_below).max(floor_limit);
                 assert!((plan.position.z - expected).abs() < 1e-6, "{} rounded {}: TCP at {} m, not {expected}", hand.name, object.rounded, plan.position.z);
+                plan.position.z
+            });
+            if above_the_floor {
+                assert!(ball_z < cube_z - 0.004, "ball {ball_z} m, cube {cube_z} m");
             }
         }
-        // the Barrett's fingertips reach little below its TCP: there the rule decides
-        let hand = barrett();
-        let z = |o: ObservedObject| SinglePick.plan(&observation(vec![o]), &hand, 1).unwrap().position.z;
-        let cube = cube_at(0.0, 0.0, 0.0);
-        let (ball_z, cube_z) = (z(ObservedObject { rounded: true, ..cube }), z(cube));
-        assert!(ball_z < cube_z - 0.004, "ball {ball_z} m, cube {cube_z} m");
     }
 
     #[test]

@@ -174,6 +174,16 @@ fn seed_observation(rng: &mut Rng) -> RoundObservation {
     }
 }
 
+/// A float as `Rows` holds it: its bits in hex, so that equal tables compare equal to the bit.
+pub fn float_cell(x: f64) -> String {
+    format!("{:016x}", x.to_bits())
+}
+
+/// The float a `Rows` cell holds (`float_cell`'s inverse).
+pub fn cell_float(cell: &str) -> f64 {
+    f64::from_bits(u64::from_str_radix(cell, 16).unwrap_or_else(|_| panic!("not a float cell: {cell}")))
+}
+
 /// A table read back: its columns (name, type) and its rows as text (floats by their bits), sorted.
 #[derive(Debug, PartialEq)]
 pub struct Rows {
@@ -187,6 +197,11 @@ impl Rows {
     pub fn column(&self, name: &str) -> Vec<&str> {
         let i = self.columns.iter().position(|(n, _)| n == name).unwrap_or_else(|| panic!("no column {name}"));
         self.rows.iter().map(|r| r[i].as_str()).collect()
+    }
+
+    /// the values of one float column, in row order
+    pub fn floats(&self, name: &str) -> Vec<f64> {
+        self.column(name).into_iter().map(cell_float).collect()
     }
 }
 
@@ -246,7 +261,7 @@ fn batch_rows(batch: &RecordBatch) -> Vec<Vec<String>> {
             } else if let Some(a) = any.downcast_ref::<UInt32Array>() {
                 a.value(i).to_string()
             } else if let Some(a) = any.downcast_ref::<Float64Array>() {
-                format!("{:016x}", a.value(i).to_bits())
+                float_cell(a.value(i))
             } else if let Some(a) = any.downcast_ref::<BooleanArray>() {
                 a.value(i).to_string()
             } else if let Some(a) = any.downcast_ref::<StringArray>() {
