@@ -201,6 +201,18 @@ fn recording_changes_no_other_table_and_gives_every_round_one_observation() {
             assert!((-pi..pi).contains(&yaw), "{name} {yaw} outside [-pi, pi)");
         }
     }
+    // the Robotiq, the same hand turned half round, comes down from home (its wrist at yaw 0)
+    // with its closing axis turned a quarter turn at most, whichever way the planner laid it
+    let (yaws, descents) = (rounds.floats("yaw"), rounds.column("descents"));
+    let mut from_home = 0;
+    for i in 0..rounds.rows.len() {
+        let id: u64 = columns[0][i].parse().unwrap();
+        if hand_of[&id] == "robotiq_2f85" && settings[&id].contains("explore=false") && descents[i] == "1" {
+            assert!(yaws[i].abs() <= std::f64::consts::FRAC_PI_2 + 1e-6, "trial {id} round {}: the Robotiq turned to {} rad", columns[1][i], yaws[i]);
+            from_home += 1;
+        }
+    }
+    assert!(from_home >= 8, "{from_home} Robotiq rounds came down once");
     let mut explored = 0;
     for (&id, &i) in &row_of {
         if protocol[&id] != "opo" {

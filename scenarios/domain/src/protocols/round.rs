@@ -86,7 +86,9 @@ pub fn opo_round(
     // where this round's descents came down: all but the last were stopped short
     let mut descended_at: Vec<glam::Vec2> = Vec::new();
     let (unperturbed, plan, yaw, descent) = loop {
-        // what the strategy planned, and what the arm does (with `explore`, the plan perturbed)
+        // what the strategy planned, its closing axis turned the way nearer the wrist's, and
+        // what the arm does (with `explore`, the plan perturbed)
+        resolved.yaw = env.nearest_yaw(resolved.yaw, world.tcp_yaw() + env.closing_yaw);
         let unperturbed = resolved;
         let plan = match world.explore {
             Some(explore) => explore.perturb(&resolved, env, world.seed, round),

@@ -294,6 +294,12 @@ impl<'a> TrialWorld<'a> {
         }
     }
 
+    /// The yaw about world z of the TCP's pose at the end of the arm's moves so far [rad]: the
+    /// hand points straight down, so its rotation is about z alone.
+    pub fn tcp_yaw(&self) -> f32 {
+        self.hand.path().end_pose().1.to_euler(glam::EulerRot::ZYX).0
+    }
+
     /// Moves the TCP to a pose at the arm's limits, starting now; steps until it arrives and
     /// returns the move's (start, end) times.
     pub fn move_tcp(&mut self, position: Vec3, yaw: f32) -> Result<(f64, f64), Interrupt> {

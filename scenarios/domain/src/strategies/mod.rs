@@ -152,6 +152,10 @@ pub struct HandEnvelope {
     /// the yaw of the closing axis in the TCP frame [rad] (Robotiq: the TCP's x; Barrett and
     /// SoftHand-2: its y; the Barrett's finger 3 stands at +y, across from fingers 1 and 2)
     pub closing_yaw: f32,
+    /// whether the hand turned half round about its approach axis is the same hand (Robotiq:
+    /// two mirror-image jaws), so that a grasp's closing axis may point either way along its
+    /// line (`HandEnvelope::nearest_yaw`)
+    pub half_turn_symmetric: bool,
     /// the grip force a plan asks for [N]
     pub grip_force: f32,
     /// whether the hand re-grasps to shed extra objects (Barrett)
@@ -180,6 +184,21 @@ impl HandEnvelope {
     /// them, on an object that wide [m].
     pub fn edge_below_at(&self, width: f32) -> f32 {
         self.reach_by_opening.edge_at(width)
+    }
+
+    /// The closing axis's yaw for a grasp planned at `yaw`, as the arm should take it with the
+    /// closing axis now at `from` [rad]: for a hand the same turned half round, `yaw` plus the
+    /// whole number of half turns that leaves the least to turn, else `yaw`. Planners lay
+    /// the axis anywhere in a full turn, and the wrist turns at 1.05 rad/s (the UR5e's
+    /// default), so a grasp a half turn the long way round cost the Robotiq up to 3 s more
+    /// approach.
+    pub fn nearest_yaw(&self, yaw: f32, from: f32) -> f32 {
+        use std::f32::consts::PI;
+        if self.half_turn_symmetric {
+            yaw + ((from - yaw) / PI).round() * PI
+        } else {
+            yaw
+        }
     }
 
     /// whether the hand's baseline is for `scenario`
@@ -262,6 +281,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             aperture_offset: 0.0,
             pinch_offset: 0.0,
             closing_yaw: 0.0,
+            half_turn_symmetric: true,
             grip_force: p.drive.grip_force,
             can_regrasp: false,
             opens_by: OpensBy::Aperture,
@@ -295,6 +315,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
                 aperture_offset,
                 pinch_offset: 0.5 * g.knuckle_offset,
                 closing_yaw: FRAC_PI_2,
+                half_turn_symmetric: false,
                 grip_force: p.drive.fingertip_force,
                 can_regrasp: true,
                 opens_by: OpensBy::Aperture,
@@ -320,6 +341,7 @@ pub fn envelope(hand: &HandParams) -> HandEnvelope {
             aperture_offset: 0.0,
             pinch_offset: 0.0,
             closing_yaw: FRAC_PI_2,
+            half_turn_symmetric: false,
             grip_force: p.drive.grasp_force,
             can_regrasp: false,
             opens_by: OpensBy::Synergies,
@@ -476,5 +498,30 @@ pub fn default_for(hand: &HandEnvelope, p: u32) -> Box<dyn Strategy> {
         BaselineStrategy::ClusterDrag => Box::new(ClusterDrag),
         BaselineStrategy::Topdown if p <= 1 => Box::new(SinglePick::default()),
         BaselineStrategy::Topdown => Box::new(TopDown::default()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f32::consts::{FRAC_PI_2, PI};
+
+    use super::test_scenes::hand;
+
+    #[test]
+    fn the_robotiq_turns_to_a_grasp_the_shorter_way_round_and_the_others_as_planned() {
+        let robotiq = hand("robotiq_2f85");
+        let (yaw, back) = (170f32.to_radians(), -10f32.to_radians());
+        assert!((robotiq.nearest_yaw(yaw, 0.0) - back).abs() < 1e-6);
+        assert!((robotiq.nearest_yaw(back, 3.0) - yaw).abs() < 1e-6);
+        for k in -12..12 {
+            let planned = 0.45 * k as f32;
+            let taken = robotiq.nearest_yaw(planned, 0.3);
+            let half_turns = (taken - planned) / PI;
+            assert!((taken - 0.3).abs() <= FRAC_PI_2 + 1e-5, "{planned} taken as {taken}");
+            assert!((half_turns - half_turns.round()).abs() < 1e-5, "{planned} taken as {taken}");
+        }
+        for name in ["barrett_bh8", "softhand2"] {
+            assert_eq!(hand(name).nearest_yaw(yaw, 0.0), yaw, "{name}");
+        }
     }
 }
