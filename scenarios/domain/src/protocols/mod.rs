@@ -523,10 +523,10 @@ fn drop_spot(bin: &crate::scenes::BinDef, round: u32) -> glam::Vec2 {
     bin.centre + bin.inner * glam::Vec2::new(x, y)
 }
 
-/// What a round sees: the bin as `observe_bin` does, and where the trial's earlier rounds
-/// closed on nothing or the round's descents were stopped (`missed`).
+/// What a round sees: the bin as `observe_bin` does, where the trial's earlier rounds closed
+/// on nothing or the round's descents were stopped (`missed`), and the arm's own yaw.
 fn observe_round(world: &TrialWorld, from_target: bool, missed: &[glam::Vec2], settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
-    strategies::Observation { missed: missed.to_vec(), ..observe_bin(world, from_target, settings, rng) }
+    strategies::Observation { missed: missed.to_vec(), tcp_yaw: world.tcp_yaw(), ..observe_bin(world, from_target, settings, rng) }
 }
 
 /// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the

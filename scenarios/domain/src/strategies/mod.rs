@@ -98,6 +98,9 @@ pub struct Observation {
     /// where earlier rounds of this trial closed on nothing (grasp centres in the plane): a
     /// strategy may try elsewhere first, as a robot that remembers its misses would
     pub missed: Vec<glam::Vec2>,
+    /// the yaw about world z the arm's TCP stands at, as the robot knows its own joints
+    /// [rad]: a planner may prefer, among grasps alike, the one the wrist turns to soonest
+    pub tcp_yaw: f32,
 }
 
 /// how near an earlier miss a grasp counts as the same grasp again [m]
@@ -199,6 +202,13 @@ impl HandEnvelope {
         } else {
             yaw
         }
+    }
+
+    /// How far the wrist turns to a grasp planned at `yaw` from a closing axis at `from`, the
+    /// way the arm takes it (`nearest_yaw`), in [0, pi] [rad].
+    pub fn turn_to(&self, yaw: f32, from: f32) -> f32 {
+        use std::f32::consts::{PI, TAU};
+        ((self.nearest_yaw(yaw, from) - from + PI).rem_euclid(TAU) - PI).abs()
     }
 
     /// whether the hand's baseline is for `scenario`

@@ -58,6 +58,7 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
         rim: bin.wall_height,
         kind: super::ObservationKind::Poses,
         missed: Vec::new(),
+        tcp_yaw: 0.0,
     }
 }
 

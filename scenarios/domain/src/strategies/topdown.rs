@@ -474,6 +474,13 @@ fn both_ways(hand: &HandEnvelope, turns: &[f32]) -> Vec<f32> {
     all
 }
 
+/// what a radian of the wrist's turn to a grasp costs among equally ranked plans [m/rad]: a
+/// tie-break. A cube's four faces, and for the Barrett each turned half round, are alike,
+/// and the first was taken however far the wrist had to turn (up to a half turn, 3.7 s at the
+/// UR5e's 1.05 rad/s); at most 1.6 mm, it stays below the 3 mm between two clearances and
+/// the span a turn of 15 degrees off a face adds.
+const TURN_COST: f32 = 0.0005;
+
 /// neighbours of a seed among which a multi-object grasp chooses its other objects
 const NEIGHBOURS: usize = 4;
 
@@ -501,9 +508,11 @@ pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Optio
 }
 
 /// The best plan over every object as a seed, each with its p - 1 nearest neighbours, among
-/// the grasps `candidates_of` offers for them: by `rank`, then the least cost.
+/// the grasps `candidates_of` offers for them: by `rank`, then the least cost, the wrist's
+/// turn to the grasp included (`TURN_COST`).
 pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &Candidates) -> Option<GraspPlan> {
     let seeds = seeds(obs);
+    let wrist = obs.tcp_yaw + hand.closing_yaw;
     let mut best: Option<(Rank, GraspPlan, f32)> = None;
     for &seed in &seeds {
         let s = &obs.objects[seed];
@@ -529,6 +538,7 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
                 let covered = cover < 0.5 * c.plan.opening;
                 c.plan.feasible &= !covered && level;
                 let mine = rank(obs, &c, covered, level, p);
+                let cost = cost + TURN_COST * hand.turn_to(c.plan.yaw, wrist);
                 if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                     best = Some((mine, c.plan, cost));
                 }
@@ -602,6 +612,27 @@ mod tests {
         assert!(off < 1e-4 || off > std::f32::consts::FRAC_PI_2 - 1e-4, "closing axis {:.3} rad off the faces", off);
         // the opening is the cube's width plus the clearance, not its diagonal
         assert!((plan.opening - (0.035 + 2.0 * CLEARANCE)).abs() < 1e-4, "{}", plan.opening);
+    }
+
+    /// A cube alone, its faces alike a quarter turn apart: each hand closes across the face
+    /// its wrist turns to soonest from wherever it stands, an eighth of a turn at most.
+    #[test]
+    fn a_single_pick_takes_the_face_the_wrist_turns_to_soonest() {
+        use std::f32::consts::{FRAC_PI_2, FRAC_PI_4};
+        let turned = 20f32.to_radians();
+        for name in ["barrett_bh8", "robotiq_2f85"] {
+            let hand = hand(name);
+            for k in 0..12 {
+                let tcp_yaw = -3.0 + 0.5 * k as f32;
+                let obs = Observation { tcp_yaw, ..observation(vec![cube_at(0.0, 0.0, turned)]) };
+                let plan = SinglePick.plan(&obs, &hand, 1).unwrap();
+                assert!(plan.feasible, "{name}: {plan:?}");
+                let off = (plan.yaw - turned).rem_euclid(FRAC_PI_2);
+                assert!(off < 1e-4 || off > FRAC_PI_2 - 1e-4, "{name}: closing axis {off:.3} rad off the faces");
+                let turn = hand.turn_to(plan.yaw, tcp_yaw + hand.closing_yaw);
+                assert!(turn <= FRAC_PI_4 + 1e-4, "{name}: the wrist at {tcp_yaw} turns {turn:.3} rad to the grasp at {}", plan.yaw);
+            }
+        }
     }
 
     /// A low object lying alone (20 x 35 mm footprint, 20 mm high, like a lying cuboid):

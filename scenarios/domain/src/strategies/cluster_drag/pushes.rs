@@ -136,6 +136,7 @@ mod tests {
             rim: 0.1,
             kind: crate::strategies::ObservationKind::Poses,
             missed: vec![],
+            tcp_yaw: 0.0,
         }
     }
 
