@@ -614,5 +614,13 @@ pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Ob
             }
         })
         .collect();
-    Observation { objects, floor_min: bin.inner_min(), floor_max: bin.inner_max(), rim: bin.wall_height, kind: ObservationKind::Depth, missed: Vec::new(), tcp_yaw: 0.0 }
+    Observation {
+        objects,
+        floor_min: bin.inner_min(),
+        floor_max: bin.inner_max(),
+        rim: bin.wall_height,
+        kind: ObservationKind::Depth,
+        missed: Vec::new(),
+        tcp_yaw: 0.0,
+    }
 }

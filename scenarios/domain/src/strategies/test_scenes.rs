@@ -23,7 +23,15 @@ pub fn cube_at(x: f32, y: f32, yaw: f32) -> ObservedObject {
 
 /// `objects` seen over the default source bin (0.30 x 0.20 m floor, 0.10 m rim).
 pub fn observation(objects: Vec<ObservedObject>) -> Observation {
-    Observation { objects, floor_min: Vec2::new(-0.15, -0.1), floor_max: Vec2::new(0.15, 0.1), rim: 0.1, kind: super::ObservationKind::Poses, missed: vec![], tcp_yaw: 0.0 }
+    Observation {
+        objects,
+        floor_min: Vec2::new(-0.15, -0.1),
+        floor_max: Vec2::new(0.15, 0.1),
+        rim: 0.1,
+        kind: super::ObservationKind::Poses,
+        missed: vec![],
+        tcp_yaw: 0.0,
+    }
 }
 
 /// The envelope of a built-in hand.
