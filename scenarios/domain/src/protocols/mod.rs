@@ -366,12 +366,12 @@ fn empty_record(spec: &TrialSpec, settings: &TrialSettings) -> TrialRecord {
 }
 
 /// What the robot sees over the source (or target) bin before a round, as `settings` say
-/// (pose estimates with their noise, or the depth camera).
+/// (pose estimates with their noise, or the depth camera), and where its arm stands.
 pub fn observe_bin(world: &TrialWorld, from_target: bool, settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
     let (observation, camera, image) = world::timed(&world.observe_wall, || look(world, from_target, settings, rng));
     // the record's own image is the recorder's time, not the robot's
     Recorder::keep_look(world, &observation, &camera, image.as_ref());
-    observation
+    strategies::Observation { tcp_yaw: world.tcp_yaw(), ..observation }
 }
 
 /// The observation of a bin, the camera over it, and its image when the strategy observes
@@ -523,10 +523,10 @@ fn drop_spot(bin: &crate::scenes::BinDef, round: u32) -> glam::Vec2 {
     bin.centre + bin.inner * glam::Vec2::new(x, y)
 }
 
-/// What a round sees: the bin as `observe_bin` does, where the trial's earlier rounds closed
-/// on nothing or the round's descents were stopped (`missed`), and the arm's own yaw.
+/// What a round sees: the bin as `observe_bin` does, and where the trial's earlier rounds
+/// closed on nothing or the round's descents were stopped (`missed`).
 fn observe_round(world: &TrialWorld, from_target: bool, missed: &[glam::Vec2], settings: &TrialSettings, rng: &mut Rng) -> strategies::Observation {
-    strategies::Observation { missed: missed.to_vec(), tcp_yaw: world.tcp_yaw(), ..observe_bin(world, from_target, settings, rng) }
+    strategies::Observation { missed: missed.to_vec(), ..observe_bin(world, from_target, settings, rng) }
 }
 
 /// Chooses this round's p (SPEC 2.2 step 2): the largest p up to `most` whose plan the

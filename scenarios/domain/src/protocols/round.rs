@@ -88,7 +88,7 @@ pub fn opo_round(
     let (unperturbed, plan, yaw, descent) = loop {
         // what the strategy planned, its closing axis turned the way nearer the wrist's, and
         // what the arm does (with `explore`, the plan perturbed)
-        resolved.yaw = env.nearest_yaw(resolved.yaw, world.tcp_yaw() + env.closing_yaw);
+        resolved.yaw = env.nearest_yaw(resolved.yaw, world.tcp_yaw());
         let unperturbed = resolved;
         let plan = match world.explore {
             Some(explore) => explore.perturb(&resolved, env, world.seed, round),
@@ -205,8 +205,7 @@ pub fn opo_round(
 /// axes freely (the Barrett's by up to 285 degrees off an object's faces), and a table of
 /// angles past a full turn reads as a bug.
 fn wrapped(yaw: f32) -> f64 {
-    use std::f32::consts::{PI, TAU};
-    ((yaw + PI).rem_euclid(TAU) - PI) as f64
+    crate::strategies::wrapped_yaw(yaw) as f64
 }
 
 /// `relook`'s plan, its pushes dropped (a round pushes once). When it plans nothing the grasp

@@ -294,10 +294,9 @@ impl<'a> TrialWorld<'a> {
         }
     }
 
-    /// The yaw about world z of the TCP's pose at the end of the arm's moves so far [rad]: the
-    /// hand points straight down, so its rotation is about z alone.
+    /// The yaw about world z of the TCP's pose at the end of the arm's moves so far [rad].
     pub fn tcp_yaw(&self) -> f32 {
-        self.hand.path().end_pose().1.to_euler(glam::EulerRot::ZYX).0
+        crate::camera::yaw_of(self.hand.path().end_pose().1)
     }
 
     /// Moves the TCP to a pose at the arm's limits, starting now; steps until it arrives and

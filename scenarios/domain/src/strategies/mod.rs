@@ -100,6 +100,8 @@ pub struct Observation {
     pub missed: Vec<glam::Vec2>,
     /// the yaw about world z the arm's TCP stands at, as the robot knows its own joints
     /// [rad]: a planner may prefer, among grasps alike, the one the wrist turns to soonest
+    /// (`protocols::observe_bin` sets it; 0 from `observe` and `perceive`, which see the bin
+    /// alone)
     pub tcp_yaw: f32,
 }
 
@@ -189,32 +191,36 @@ impl HandEnvelope {
         self.reach_by_opening.edge_at(width)
     }
 
-    /// The closing axis's yaw for a grasp planned at `yaw`, as the arm should take it with the
-    /// closing axis now at `from` [rad]: for a hand the same turned half round, `yaw` plus the
-    /// whole number of half turns that leaves the least to turn, else `yaw`. Planners lay
-    /// the axis anywhere in a full turn, and the wrist turns at 1.05 rad/s (the UR5e's
-    /// default), so a grasp a half turn the long way round cost the Robotiq up to 3 s more
-    /// approach.
-    pub fn nearest_yaw(&self, yaw: f32, from: f32) -> f32 {
+    /// The closing axis's yaw for a grasp planned at `yaw`, as the arm should take it with its
+    /// TCP now at `tcp_yaw` [rad]: for a hand the same turned half round, `yaw` plus the whole
+    /// number of half turns that leaves the least to turn, else `yaw`. Planners lay the axis
+    /// anywhere in a full turn, and the wrist turns at 1.05 rad/s (the UR5e's default), so a
+    /// grasp a half turn the long way round cost the Robotiq up to 3 s more approach.
+    pub fn nearest_yaw(&self, yaw: f32, tcp_yaw: f32) -> f32 {
         use std::f32::consts::PI;
         if self.half_turn_symmetric {
-            yaw + ((from - yaw) / PI).round() * PI
+            yaw + ((tcp_yaw + self.closing_yaw - yaw) / PI).round() * PI
         } else {
             yaw
         }
     }
 
-    /// How far the wrist turns to a grasp planned at `yaw` from a closing axis at `from`, the
-    /// way the arm takes it (`nearest_yaw`), in [0, pi] [rad].
-    pub fn turn_to(&self, yaw: f32, from: f32) -> f32 {
-        use std::f32::consts::{PI, TAU};
-        ((self.nearest_yaw(yaw, from) - from + PI).rem_euclid(TAU) - PI).abs()
+    /// How far the wrist turns to a grasp planned at `yaw` from its TCP at `tcp_yaw`, the way
+    /// the arm takes it (`nearest_yaw`), in [0, pi] [rad].
+    pub fn turn_to(&self, yaw: f32, tcp_yaw: f32) -> f32 {
+        wrapped_yaw(self.nearest_yaw(yaw, tcp_yaw) - (tcp_yaw + self.closing_yaw)).abs()
     }
 
     /// whether the hand's baseline is for `scenario`
     pub fn baseline_supports(&self, scenario: Scenario) -> bool {
         self.baseline_scenarios[scenario as usize]
     }
+}
+
+/// `yaw` a whole number of turns away, in [-pi, pi) [rad].
+pub fn wrapped_yaw(yaw: f32) -> f32 {
+    use std::f32::consts::{PI, TAU};
+    (yaw + PI).rem_euclid(TAU) - PI
 }
 
 /// what a descent keeps beyond the Barrett's links' lower edges, for the arm's path error

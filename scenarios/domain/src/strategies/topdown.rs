@@ -512,7 +512,6 @@ pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Optio
 /// turn to the grasp included (`TURN_COST`).
 pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &Candidates) -> Option<GraspPlan> {
     let seeds = seeds(obs);
-    let wrist = obs.tcp_yaw + hand.closing_yaw;
     let mut best: Option<(Rank, GraspPlan, f32)> = None;
     for &seed in &seeds {
         let s = &obs.objects[seed];
@@ -538,7 +537,7 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
                 let covered = cover < 0.5 * c.plan.opening;
                 c.plan.feasible &= !covered && level;
                 let mine = rank(obs, &c, covered, level, p);
-                let cost = cost + TURN_COST * hand.turn_to(c.plan.yaw, wrist);
+                let cost = cost + TURN_COST * hand.turn_to(c.plan.yaw, obs.tcp_yaw);
                 if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                     best = Some((mine, c.plan, cost));
                 }
@@ -629,7 +628,7 @@ mod tests {
                 assert!(plan.feasible, "{name}: {plan:?}");
                 let off = (plan.yaw - turned).rem_euclid(FRAC_PI_2);
                 assert!(off < 1e-4 || off > FRAC_PI_2 - 1e-4, "{name}: closing axis {off:.3} rad off the faces");
-                let turn = hand.turn_to(plan.yaw, tcp_yaw + hand.closing_yaw);
+                let turn = hand.turn_to(plan.yaw, tcp_yaw);
                 assert!(turn <= FRAC_PI_4 + 1e-4, "{name}: the wrist at {tcp_yaw} turns {turn:.3} rad to the grasp at {}", plan.yaw);
             }
         }
