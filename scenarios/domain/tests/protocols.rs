@@ -504,6 +504,39 @@ fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
     );
 }
 
+/// The carry to the target bin and the way home keep the wrist's yaw: the drop needs no
+/// heading, and turned back to 0 on the way over the wrist's turn (1.05 rad/s) outlasted the
+/// move. The Barrett, whose grasps are not alike turned half round, stands at 2.5 rad over the
+/// source bin, moves over the target bin, opens, and comes home at 2.5 rad; that takes no longer
+/// than the same moves without a turn would (the 2.4 s a turn of 2.5 rad back to 0 takes
+/// would show).
+#[test]
+fn the_transfer_keeps_the_wrists_yaw() {
+    use scenarios::protocols::{transfer, TrialModel, TrialWorld};
+    let ctx = TrialContext::new();
+    let hand = scenarios::hands::HandParams::builtin("barrett_bh8").unwrap();
+    let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Apt, 1, 0);
+    s.params = TrialParams::of(&[SettingValue::NObjects(1)]);
+    let settings = ctx.settings(&s.params);
+    let scene = ctx.scene(&s, &settings).unwrap();
+    let model = TrialModel::build(&scene, &hand).unwrap();
+    let layout = &model.layout;
+    let home = scenarios::protocols::home_pose(layout).0;
+    let rim = layout.target.wall_height.max(layout.source.wall_height);
+    let mut took = Vec::new();
+    for yaw in [0.0f32, 2.5] {
+        let mut ws = Workspace::new();
+        let mut world = TrialWorld::new(&model, &scene, &mut ws, 60.0);
+        world.move_tcp(home, yaw).unwrap();
+        let t = transfer(&mut world, layout.target.centre, rim, home).unwrap();
+        let (at, rotation) = world.hand.hand().tcp_pose(world.model(), &world.state);
+        let stands = scenarios::camera::yaw_of(rotation);
+        assert!((stands - yaw).abs() < 1e-3 && (at - home).length() < 1e-3, "at {at} and {stands} rad after the transfer from {yaw} rad");
+        took.push(t);
+    }
+    assert!((took[1] - took[0]).abs() < 0.05, "the transfer took {:.2} s from 0 rad and {:.2} s from 2.5 rad", took[0], took[1]);
+}
+
 /// A trial whose scene cannot be built (an object the catalogue does not have, reached past
 /// the sweep's checks) is `setup_failed` with the reason in `message`, its strategy column
 /// left alone, and it is left out of the metrics.

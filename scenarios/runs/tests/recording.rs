@@ -201,18 +201,28 @@ fn recording_changes_no_other_table_and_gives_every_round_one_observation() {
             assert!((-pi..pi).contains(&yaw), "{name} {yaw} outside [-pi, pi)");
         }
     }
-    // the Robotiq, the same hand turned half round, comes down from home (its wrist at yaw 0)
-    // with its closing axis turned a quarter turn at most, whichever way the planner laid it
+    // the Robotiq, the same hand turned half round, comes down with its closing axis turned a
+    // quarter turn at most from where its wrist stood, whichever way the planner laid it: yaw
+    // 0 at home before a trial's first round, the last round's yaw after it (the transfer
+    // keeps the wrist's yaw)
     let (yaws, descents) = (rounds.floats("yaw"), rounds.column("descents"));
+    let round_of: BTreeMap<(u64, u32), usize> = (0..rounds.rows.len()).map(|i| ((columns[0][i].parse().unwrap(), columns[1][i].parse().unwrap()), i)).collect();
     let mut from_home = 0;
-    for i in 0..rounds.rows.len() {
-        let id: u64 = columns[0][i].parse().unwrap();
+    let mut from_last = 0;
+    for (&(id, round), &i) in &round_of {
         if hand_of[&id] == "robotiq_2f85" && settings[&id].contains("explore=false") && descents[i] == "1" {
-            assert!(yaws[i].abs() <= std::f64::consts::FRAC_PI_2 + 1e-6, "trial {id} round {}: the Robotiq turned to {} rad", columns[1][i], yaws[i]);
-            from_home += 1;
+            let stood = if round == 0 { 0.0 } else { yaws[round_of[&(id, round - 1)]] };
+            let turn = scenarios::strategies::wrapped_yaw((yaws[i] - stood) as f32).abs() as f64;
+            assert!(turn <= std::f64::consts::FRAC_PI_2 + 1e-5, "trial {id} round {round}: the Robotiq turned {turn} rad from {stood}");
+            if round == 0 {
+                from_home += 1;
+            } else {
+                from_last += 1;
+            }
         }
     }
-    assert!(from_home >= 8, "{from_home} Robotiq rounds came down once");
+    assert!(from_last >= 5, "{from_last} later Robotiq rounds came down once");
+    assert!(from_home >= 5, "{from_home} first Robotiq rounds came down once");
     let mut explored = 0;
     for (&id, &i) in &row_of {
         if protocol[&id] != "opo" {

@@ -238,16 +238,22 @@ fn push_moves(world: &mut TrialWorld, env: &HandEnvelope, pushes: &[Push]) -> Re
 
 /// Moves what the hand holds over `to` (a bin centre at rim height `rim`), releases it, waits
 /// for it to drop, and returns to `home`. Returns the transfer time (move, release, return).
+///
+/// The wrist keeps the yaw it grasped at: the drop and the way home need no heading, and the
+/// next round turns from wherever the wrist stands (`Observation::tcp_yaw`). Turned back to
+/// yaw 0 on the way over, the wrist's turn (up to a half turn, 3.7 s at the UR5e's wrist
+/// limits) outlasted the move's translation (about 2 s) in many rounds.
 pub fn transfer(world: &mut TrialWorld, to: glam::Vec2, rim: f32, home: Vec3) -> Result<f64, Interrupt> {
     let start = world.time();
     world.phase = Phase::Transfer;
     let over = Vec3::new(to.x, to.y, rim + LIFT_ABOVE_RIM);
-    world.move_tcp(over, 0.0)?;
+    let yaw = world.tcp_yaw();
+    world.move_tcp(over, yaw)?;
     world.hand.release();
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
     // let the released objects land
     let t = world.time();
     world.run_until(t + 0.5)?;
-    world.move_tcp(home, 0.0)?;
+    world.move_tcp(home, yaw)?;
     Ok(world.time() - start)
 }

@@ -171,7 +171,7 @@ fn try_slides(obs: &Observation, hand: &HandEnvelope, set: &[usize], slides: &[f
         for &slide in slides {
             let (plan, walls) = plan_at(obs, hand, centre, yaw, slide, k, lowest);
             let room = room_around(obs, set, plan.position.truncate(), yaw);
-            let rank = rank(obs, &plan, walls, room, spread, k);
+            let rank = rank(obs, hand, &plan, walls, room, spread, k);
             if best.as_ref().is_none_or(|(b, _)| rank > *b) {
                 *best = Some((rank, plan));
             }
@@ -191,16 +191,20 @@ fn spread_of(obs: &Observation, set: &[usize]) -> f32 {
 }
 
 /// Best highest: not where a round missed, feasible, walls clear, predicted count nearest k,
-/// the most room between the sweep and the nearest other object (to 0.1 mm), then the
-/// tightest cluster (ties keep the first: the smallest slide, the first yaw). Room as a
-/// distance rather than a count of objects within `TOUCH_MARGIN`: over the 180 single picks
-/// of `probe picks`, 175 held one (168 with the count first).
-type Rank = (bool, bool, bool, i32, i32, i32);
+/// the most room between the sweep and the nearest other object (to 0.1 mm), the tightest
+/// cluster, then the yaw the wrist turns to soonest from where it stands (to 0.1 mrad; ties
+/// keep the first: the smallest slide, the first yaw). Room as a distance rather than a count
+/// of objects within `TOUCH_MARGIN`: over the 180 single picks of `probe picks`, 175 held one
+/// (168 with the count first). Without the turn, the room (0.05 m and more count alike) and
+/// the spread tie over most yaws of a cluster with room around it, and the first, fingers
+/// along +x, turned the wrist a quarter turn from home whatever the cluster.
+type Rank = (bool, bool, bool, i32, i32, i32, i32);
 
-fn rank(obs: &Observation, plan: &GraspPlan, walls: bool, room: f32, spread: f32, k: u32) -> Rank {
+fn rank(obs: &Observation, hand: &HandEnvelope, plan: &GraspPlan, walls: bool, room: f32, spread: f32, k: u32) -> Rank {
     let missed = obs.missed_at(plan.position.truncate());
     let off = -(plan.predicted as i32 - k as i32).abs();
-    (!missed, plan.feasible, walls, off, (room * 1e4) as i32, -(spread * 1e4) as i32)
+    let turn = hand.turn_to(plan.yaw, obs.tcp_yaw);
+    (!missed, plan.feasible, walls, off, (room * 1e4) as i32, -(spread * 1e4) as i32, -(turn * 1e4) as i32)
 }
 
 /// Whether a plan so ranked clears the walls.
@@ -369,6 +373,23 @@ mod tests {
         let ball = ObservedObject { rounded: true, ..by_wall };
         let plan = ClusterDrag.plan(&observation(vec![ball]), &env, 1).unwrap();
         assert!(!plan.feasible, "{plan:?}");
+    }
+
+    /// A lone cube in the middle of a floor 0.6 m square: every yaw clears the walls with room
+    /// to spare, so of the grasps alike the hand takes the one its wrist turns to soonest,
+    /// from any wrist yaw (before, the first yaw: a quarter turn from home).
+    #[test]
+    fn of_grasps_alike_the_hand_takes_the_one_the_wrist_turns_to_soonest() {
+        let env = softhand();
+        let step = std::f32::consts::TAU / YAWS as f32;
+        for k in 0..12 {
+            let tcp_yaw = -3.0 + 0.5 * k as f32;
+            let obs = Observation { tcp_yaw, floor_min: Vec2::splat(-0.3), floor_max: Vec2::splat(0.3), ..observation(vec![cube(0.0, 0.0)]) };
+            let plan = ClusterDrag.plan(&obs, &env, 1).unwrap();
+            assert!(plan.feasible && plan.predicted == 1, "{plan:?}");
+            let turn = env.turn_to(plan.yaw, tcp_yaw);
+            assert!(turn <= 0.5 * step + 1e-4, "the wrist at {tcp_yaw} turns {turn:.3} rad to the grasp at {}", plan.yaw);
+        }
     }
 
     #[test]
