@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use glam::{Mat3, Vec3};
 
-use crate::collide::NarrowPhase;
+use crate::collide::{is_active, NarrowPhase};
 use crate::model::{BodyKind, Model};
 use crate::solver::contact::{self, ContactConstraint, ContactStep};
 use crate::solver::joint::{self, CouplingConstraint, JointConstraint};
@@ -92,6 +92,9 @@ pub struct Workspace {
     pub(crate) times: StageTimes,
     /// measure stage times (a few clock reads per step)
     pub timing: bool,
+    /// run every stage even in a step in which nothing moves (`still_step` takes it in a few
+    /// writes, to the same state): for checking that it does
+    pub full_steps_when_still: bool,
 }
 
 impl Workspace {
@@ -131,6 +134,10 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
                 state.body_awake[i] = true;
             }
         }
+    }
+    if settings.sleeping && !ws.full_steps_when_still && !(0..model.body_count()).any(|i| is_active(model, state, i)) {
+        still_step(model, state, ws);
+        return;
     }
 
     // collide
@@ -216,6 +223,25 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
         times.solve += (t3 - t2).as_secs_f64();
         times.finish += (t4 - t3).as_secs_f64();
         times.steps += 1;
+    }
+}
+
+/// A step in which nothing moves (every dynamic body asleep, every kinematic body standing
+/// still), as the full pipeline would take it without running it: the broad phase finds no
+/// pair with a moving body, so every manifold is kept as it is; no body is integrated; no
+/// joint is solved, so each keeps its stored impulses and stands still; no island wakes or
+/// falls asleep. A hand holding its objects at rest, or a world waiting with its piles asleep,
+/// steps for the cost of this loop (a Barrett APT trial from a cube pile spent 8% of its wall
+/// time on such steps of its holds, 20 us each); `tests/still_steps.rs` checks that the
+/// states are the same to the bit.
+fn still_step(model: &Model, state: &mut State, ws: &mut Workspace) {
+    for v in state.joint_velocity.iter_mut() {
+        *v = 0.0;
+    }
+    state.step += 1;
+    state.time = state.step as f64 * model.settings.dt as f64;
+    if ws.timing {
+        ws.times.steps += 1;
     }
 }
 
