@@ -135,7 +135,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
             }
         }
     }
-    if settings.sleeping && !ws.full_steps_when_still && !(0..model.body_count()).any(|i| is_active(model, state, i)) {
+    if !ws.full_steps_when_still && !(0..model.body_count()).any(|i| is_active(model, state, i)) {
         still_step(model, state, ws);
         return;
     }
@@ -211,8 +211,7 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     if settings.sleeping {
         ws.islands.sleep(model, state);
     }
-    state.step += 1;
-    state.time = state.step as f64 * settings.dt as f64;
+    tick(model, state);
     check_divergence(model, state);
 
     if let (Some(t0), Some(t1), Some(t2), Some(t3)) = (clock, t_collide, t_prepare, t_solve) {
@@ -235,14 +234,18 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
 /// time on such steps of its holds, 20 us each); `tests/still_steps.rs` checks that the
 /// states are the same to the bit.
 fn still_step(model: &Model, state: &mut State, ws: &mut Workspace) {
-    for v in state.joint_velocity.iter_mut() {
-        *v = 0.0;
-    }
-    state.step += 1;
-    state.time = state.step as f64 * model.settings.dt as f64;
+    // every joint is one `store_joints` did not solve: it stands still where it was measured
+    state.joint_velocity.fill(0.0);
+    tick(model, state);
     if ws.timing {
         ws.times.steps += 1;
     }
+}
+
+/// One step more on the world's clock.
+fn tick(model: &Model, state: &mut State) {
+    state.step += 1;
+    state.time = state.step as f64 * model.settings.dt as f64;
 }
 
 /// One pass over every constraint: joints, couplings, then contacts (the wide lanes, then the

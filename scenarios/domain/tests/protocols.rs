@@ -454,6 +454,22 @@ fn a_parallel_gripper_takes_more_pairs_from_a_pile_when_it_comes_down_again() {
     }
 }
 
+/// `hand`'s trial model over a surface scene of one `cube_m_s` (its first trial of a
+/// `protocol` cell, target 1): the hand, the settled scene and the model.
+fn lone_cube(
+    hand: &str,
+    protocol: Protocol,
+) -> (scenarios::hands::HandParams, std::sync::Arc<scenarios::scenes::SettledScene>, scenarios::protocols::TrialModel) {
+    let ctx = TrialContext::new();
+    let params = scenarios::hands::HandParams::builtin(hand).unwrap();
+    let mut s = spec(hand, "cube_m_s", Scenario::Surface, protocol, 1, 0);
+    s.params = TrialParams::of(&[SettingValue::NObjects(1)]);
+    let settings = ctx.settings(&s.params);
+    let scene = ctx.scene(&s, &settings).unwrap();
+    let model = scenarios::protocols::TrialModel::build(&scene, &params).unwrap();
+    (params, scene, model)
+}
+
 /// The force-limited descent holds, rather than drives on, once the objects push back with
 /// more than the arm's push force. The Robotiq, opened to 20 mm over a lone 35 mm cube, comes
 /// down to a depth that would put its pads' lower edges 10 mm into the cube's top face: both
@@ -464,15 +480,9 @@ fn a_parallel_gripper_takes_more_pairs_from_a_pile_when_it_comes_down_again() {
 #[test]
 fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
     use scenarios::hands::Opening;
-    use scenarios::protocols::{TrialModel, TrialWorld};
-    let ctx = TrialContext::new();
-    let hand = scenarios::hands::HandParams::builtin("robotiq_2f85").unwrap();
+    use scenarios::protocols::TrialWorld;
+    let (hand, scene, model) = lone_cube("robotiq_2f85", Protocol::Opo);
     let reach = scenarios::strategies::envelope(&hand).reach_below;
-    let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0);
-    s.params = TrialParams::of(&[SettingValue::NObjects(1)]);
-    let settings = ctx.settings(&s.params);
-    let scene = ctx.scene(&s, &settings).unwrap();
-    let model = TrialModel::build(&scene, &hand).unwrap();
     let mut ends = Vec::new();
     for approach in [Approach::Limited, Approach::Direct] {
         let mut ws = Workspace::new();
@@ -512,14 +522,8 @@ fn a_force_limited_descent_stops_on_the_cube_it_lands_on() {
 /// would show).
 #[test]
 fn the_transfer_keeps_the_wrists_yaw() {
-    use scenarios::protocols::{transfer, TrialModel, TrialWorld};
-    let ctx = TrialContext::new();
-    let hand = scenarios::hands::HandParams::builtin("barrett_bh8").unwrap();
-    let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Apt, 1, 0);
-    s.params = TrialParams::of(&[SettingValue::NObjects(1)]);
-    let settings = ctx.settings(&s.params);
-    let scene = ctx.scene(&s, &settings).unwrap();
-    let model = TrialModel::build(&scene, &hand).unwrap();
+    use scenarios::protocols::{transfer, TrialWorld};
+    let (_, scene, model) = lone_cube("barrett_bh8", Protocol::Apt);
     let layout = &model.layout;
     let home = scenarios::protocols::home_pose(layout).0;
     let rim = layout.target.wall_height.max(layout.source.wall_height);
