@@ -69,7 +69,7 @@ impl Strategy for BarrettPaper {
             best_plan(observation, hand, p.max(1))
         } else {
             let tripod = Tripod::of(hand, self.spread);
-            best_plan_by(observation, hand, p.max(1), &|obs, hand, set, p| tripod_candidates(obs, hand, set, p, &tripod))
+            best_plan_by(observation, hand, p.max(1), &|seen, hand, set, p| tripod_candidates(seen.obs, hand, set, p, &tripod))
         };
         plan.map(|plan| GraspPlan { regrasp: false, stepping: true, ..plan })
     }
@@ -172,7 +172,7 @@ fn tripod_grasp(
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    Candidate { plan, walls_ok, landing, lengthwise: false }
+    Candidate::finished(plan, walls_ok, landing)
 }
 
 /// Whether `q` lies inside the triangle of the three finger faces.

@@ -78,7 +78,18 @@ impl ObservedObject {
 
     /// how far its footprint reaches from its centre along the unit `axis` in the plane [m]
     pub fn reach_along(&self, axis: glam::Vec2) -> f32 {
-        let (s, c) = (axis.y * self.yaw.cos() - axis.x * self.yaw.sin(), axis.x * self.yaw.cos() + axis.y * self.yaw.sin());
+        self.reach_along_in(axis, self.footprint_x())
+    }
+
+    /// its footprint frame's x axis in the plane: (cos yaw, sin yaw)
+    pub fn footprint_x(&self) -> glam::Vec2 {
+        glam::Vec2::new(self.yaw.cos(), self.yaw.sin())
+    }
+
+    /// `reach_along` with its footprint frame's x axis given (`footprint_x`): for a planner
+    /// that weighs thousands of grasps against the same objects
+    pub fn reach_along_in(&self, axis: glam::Vec2, footprint_x: glam::Vec2) -> f32 {
+        let (s, c) = (axis.y * footprint_x.x - axis.x * footprint_x.y, axis.x * footprint_x.x + axis.y * footprint_x.y);
         self.footprint.x * c.abs() + self.footprint.y * s.abs()
     }
 }

@@ -47,6 +47,26 @@ use crate::trial::Scenario;
 /// clearance each side of the set when opening [m]
 pub(super) const CLEARANCE: f32 = 0.012;
 
+/// An observation as a plan's candidates read it, with what they need of each object worked
+/// out once: a plan weighs thousands of candidate grasps, each against every object, and the
+/// footprints' sines and cosines alone were a quarter of its time.
+pub(super) struct Seen<'o> {
+    pub obs: &'o Observation,
+    /// each object's footprint frame's x axis (`ObservedObject::footprint_x`)
+    footprint_x: Vec<Vec2>,
+    /// how far past the swept box's sides each object's centre may lie and still be swept in
+    /// (`swept`) [m]
+    swept_margin: Vec<f32>,
+}
+
+impl<'o> Seen<'o> {
+    pub fn new(obs: &'o Observation) -> Self {
+        let footprint_x = obs.objects.iter().map(|o| o.footprint_x()).collect();
+        let swept_margin = obs.objects.iter().map(|o| o.half_extents.truncate().length() * 0.5 + 0.5 * o.half_extents.x.min(o.half_extents.y)).collect();
+        Seen { obs, footprint_x, swept_margin }
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct TopDown;
 
@@ -127,16 +147,16 @@ fn contact_rise(o: &ObservedObject) -> f32 {
     }
 }
 
-/// Objects inside the swept box of a grasp at (centre, yaw, opening).
-fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> u32 {
-    let axis = Vec2::new(yaw.cos(), yaw.sin());
+/// Objects inside the swept box of a grasp at (centre, closing `axis`, opening), its fingers
+/// reaching `reach` below the TCP.
+fn swept(seen: &Seen, hand: &HandEnvelope, centre: Vec3, axis: Vec2, opening: f32, reach: f32) -> u32 {
     let across = Vec2::new(-axis.y, axis.x);
-    let reach = hand.reach_below_at(opening);
-    obs.objects
+    seen.obs
+        .objects
         .iter()
-        .filter(|o| {
+        .zip(&seen.swept_margin)
+        .filter(|&(o, &r)| {
             let d = (o.position - centre).truncate();
-            let r = o.half_extents.truncate().length() * 0.5 + 0.5 * o.half_extents.x.min(o.half_extents.y);
             let along = d.dot(axis).abs() <= 0.5 * opening - 0.3 * r;
             let side = d.dot(across).abs() <= hand.half_width + r;
             along && side && in_reach_below(o, reach, centre.z)
@@ -144,10 +164,10 @@ fn swept(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening
         .count() as u32
 }
 
-/// How far the open fingers at (centre, yaw, opening) reach past the bin's inner floor, in x
-/// and y: negative past the low wall, positive past the high one, zero when clear [m].
-fn wall_overshoot(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32, opening: f32) -> Vec2 {
-    let axis = Vec2::new(yaw.cos(), yaw.sin());
+/// How far the open fingers at (centre, closing `axis`, opening) reach past the bin's inner
+/// floor, in x and y: negative past the low wall, positive past the high one, zero when
+/// clear [m].
+fn wall_overshoot(obs: &Observation, hand: &HandEnvelope, centre: Vec2, axis: Vec2, opening: f32) -> Vec2 {
     let across = Vec2::new(-axis.y, axis.x);
     let reach = 0.5 * opening + hand.outer_reach;
     let (near, far) = (hand.outer_half_width, hand.far_half_width);
@@ -161,24 +181,27 @@ fn wall_overshoot(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32
     Vec2::new(if high.x > 0.0 { high.x } else { low.x }, if high.y > 0.0 { high.y } else { low.y })
 }
 
-/// Whether the open fingers at (centre, yaw, opening) stay inside the bin's inner floor.
-fn clear_of_walls(obs: &Observation, hand: &HandEnvelope, centre: Vec2, yaw: f32, opening: f32) -> bool {
-    wall_overshoot(obs, hand, centre, yaw, opening) == Vec2::ZERO
+/// Whether the open fingers at (centre, closing `axis`, opening) stay inside the bin's inner
+/// floor.
+fn clear_of_walls(obs: &Observation, hand: &HandEnvelope, centre: Vec2, axis: Vec2, opening: f32) -> bool {
+    wall_overshoot(obs, hand, centre, axis, opening) == Vec2::ZERO
 }
 
-/// How deep the open fingers at (centre, yaw, opening), TCP at `centre`, would land on the
-/// objects outside the closing box while descending: the most any object's top stands above
-/// the fingers' underside over it, zero when none does [m]. The underside rises linearly by
-/// `outer_rise` over `outer_reach` from the fingertips out.
-fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32, opening: f32) -> f32 {
-    let axis = Vec2::new(yaw.cos(), yaw.sin());
+/// How deep the open fingers at (centre, closing `axis`, opening), TCP at `centre` and
+/// fingers reaching `below` under it, would land on the objects outside the closing box while
+/// descending: the most any object's top stands above the fingers' underside over it, zero
+/// when none does [m]. The underside rises linearly by `outer_rise` over `outer_reach` from
+/// the fingertips out.
+fn landing_depth(seen: &Seen, hand: &HandEnvelope, centre: Vec3, axis: Vec2, opening: f32, below: f32) -> f32 {
     let across = Vec2::new(-axis.y, axis.x);
-    let lowest = centre.z - hand.reach_below_at(opening);
+    let lowest = centre.z - below;
     let inner = 0.5 * opening;
     let widest = hand.far_half_width.max(hand.outer_half_width);
-    obs.objects
+    seen.obs
+        .objects
         .iter()
-        .filter_map(|o| {
+        .zip(&seen.footprint_x)
+        .filter_map(|(o, &frame)| {
             let d = (o.position - centre).truncate();
             let (signed_along, off_axis) = (d.dot(axis), d.dot(across).abs());
             let along = signed_along.abs();
@@ -190,7 +213,7 @@ fn landing_depth(obs: &Observation, hand: &HandEnvelope, centre: Vec3, yaw: f32,
             if along > inner + hand.outer_reach + reach || off_axis > widest + reach {
                 return None;
             }
-            let (r_along, r_across) = (o.reach_along(axis), o.reach_along(across));
+            let (r_along, r_across) = (o.reach_along_in(axis, frame), o.reach_along_in(across, frame));
             let near = (along - r_along).max(inner);
             // an object whose centre lies between the fingers but whose side reaches out
             // under one of them is landed on as well
@@ -240,12 +263,44 @@ pub(super) struct Candidate {
     pub landing: f32,
     /// the closing axis runs along an elongated member's long axis (`along_a_long_axis`)
     pub lengthwise: bool,
+    /// the checks against every object still to make (`finish`); until then the plan's swept
+    /// count and the landing are the best they can come out (p and 0), so that `rank` gives
+    /// the most the candidate can rank and a plan sure to lose is never finished
+    pub pending: Option<Pending>,
+}
+
+/// What a candidate's checks against every object need besides its plan.
+#[derive(Copy, Clone)]
+pub(super) struct Pending {
+    /// the closing axis in the plane
+    axis: Vec2,
+    /// how far the open fingers reach below the TCP [m]
+    reach: f32,
+}
+
+impl Candidate {
+    /// A candidate whose checks are all made.
+    pub fn finished(plan: GraspPlan, walls_ok: bool, landing: f32) -> Self {
+        Candidate { plan, walls_ok, landing, lengthwise: false, pending: None }
+    }
+
+    /// Makes the checks against every object: how many the fingers sweep in and how deep they
+    /// land on others; the plan is feasible only with exactly `p` swept in and no landing.
+    fn finish(&mut self, seen: &Seen, hand: &HandEnvelope, p: u32) {
+        if let Some(Pending { axis, reach }) = self.pending.take() {
+            let plan = &mut self.plan;
+            plan.predicted = swept(seen, hand, plan.position, axis, plan.opening, reach);
+            self.landing = landing_depth(seen, hand, plan.position, axis, plan.opening, reach);
+            plan.feasible &= plan.predicted == p && self.landing == 0.0;
+        }
+    }
 }
 
 /// A grasp of `set` with the closing axis at `yaw`, centred on the set shifted by `shift`
-/// (along the closing axis, across it) [m].
+/// (along the closing axis, across it) [m], its checks against every object pending.
 /// Also gives the set's span along the closing axis [m].
-fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> (Candidate, f32) {
+fn grasp_of(seen: &Seen, hand: &HandEnvelope, set: &[&ObservedObject], p: u32, yaw: f32, shift: Vec2, clearance: f32) -> (Candidate, f32) {
+    let obs = seen.obs;
     let centre2 = centroid(set);
     let axis = Vec2::new(yaw.cos(), yaw.sin());
     let (lo, hi) = extent(set, centre2, axis);
@@ -256,25 +311,24 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
     let opening = (span + 2.0 * clearance).min(hand.max_opening);
     // fingers that would strike a wall: move the grasp away from it, by at most the slack
     // the opening leaves around the set (then the set still fits between the fingers)
-    let overshoot = wall_overshoot(obs, hand, centre2, yaw, opening);
+    let overshoot = wall_overshoot(obs, hand, centre2, axis, opening);
     let slack = (0.5 * (opening - span)).max(0.0);
     centre2 -= overshoot.clamp(Vec2::splat(-slack), Vec2::splat(slack));
     let off_axis = (centre2 - middle).dot(axis);
     centre2 -= axis * (off_axis - off_axis.clamp(-slack, slack));
     // a set wider than the hand: the widest grasp over its middle, judged infeasible below
     let too_wide = span > hand.max_opening - 0.004;
-    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand, hand.reach_below_at(opening)));
-    let predicted = swept(obs, hand, position, yaw, opening);
-    let walls_ok = clear_of_walls(obs, hand, centre2, yaw, opening);
-    let landing = landing_depth(obs, hand, position, yaw, opening);
+    let reach = hand.reach_below_at(opening);
+    let position = Vec3::new(centre2.x, centre2.y, grasp_height(set, hand, reach));
+    let walls_ok = clear_of_walls(obs, hand, centre2, axis, opening);
     // the pads must meet the set no higher than its centres: over its widest section they
     // press it down and out (the Barrett, whose fingertips rise as they close, held up by its
     // open fingers over a cone lying on a surface)
     let lowest_centre = set.iter().map(|o| o.position.z).fold(f32::INFINITY, f32::min);
     let low_enough = position.z - hand.edge_below_at(span.min(opening)) <= lowest_centre;
     let plan = GraspPlan {
-        feasible: predicted == p && !too_wide && walls_ok && landing == 0.0 && low_enough,
-        predicted,
+        feasible: !too_wide && walls_ok && low_enough,
+        predicted: p,
         position,
         yaw,
         opening,
@@ -288,7 +342,7 @@ fn grasp_of(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: 
         preclose: 0.0,
         pushes: Pushes::NONE,
     };
-    (Candidate { plan, walls_ok, landing, lengthwise: false }, span)
+    (Candidate { plan, walls_ok, landing: 0.0, lengthwise: false, pending: Some(Pending { axis, reach }) }, span)
 }
 
 /// How a plan ranks among candidates, best highest: not where an earlier round missed, then
@@ -373,7 +427,7 @@ const SINGLE_SHIFTS_ALONG: [f32; 3] = [0.0, -0.6, 0.6];
 /// between and shifts of the centre, since one object leaves room to move the fingers off its
 /// neighbours. Each with its cost among equally ranked plans: the span along the closing axis
 /// (the tightest, for a box across its faces), and the shift.
-fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(Candidate, f32)> {
+fn candidates(seen: &Seen, hand: &HandEnvelope, set: &[&ObservedObject], p: u32) -> Vec<(Candidate, f32)> {
     let base = principal_yaw(set);
     if let [one] = set {
         // a round object between fingers 1 and 2 side by side meets their inner edges, and only
@@ -393,7 +447,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
                 for along in SINGLE_SHIFTS_ALONG {
                     for &across in &acrosses {
                         let shift = Vec2::new(along * slack, across);
-                        let (c, span) = grasp_of(obs, hand, set, p, yaw, shift, clearance);
+                        let (c, span) = grasp_of(seen, hand, set, p, yaw, shift, clearance);
                         let off_pinch = Vec2::new(shift.x, (across.abs() - pinch).abs());
                         out.push((c, span + off_pinch.length() + (CLEARANCE - clearance)));
                     }
@@ -412,7 +466,7 @@ fn candidates(obs: &Observation, hand: &HandEnvelope, set: &[&ObservedObject], p
         let lengthwise = along_a_long_axis(set, Vec2::from_angle(yaw));
         for clearance in MULTI_CLEARANCES {
             for across in MULTI_SHIFTS_ACROSS {
-                let (mut c, span) = grasp_of(obs, hand, set, p, yaw, Vec2::new(0.0, across), clearance);
+                let (mut c, span) = grasp_of(seen, hand, set, p, yaw, Vec2::new(0.0, across), clearance);
                 c.lengthwise = lengthwise;
                 c.plan.feasible &= !lengthwise;
                 out.push((c, span + across.abs() + (CLEARANCE - clearance) + 0.0002 * turned));
@@ -462,7 +516,7 @@ const MULTI_SHIFTS_ACROSS: [f32; 3] = [0.0, -0.006, 0.006];
 
 /// The candidate grasps of a set of objects to be taken together, each with its cost among
 /// equally ranked plans.
-pub(super) type Candidates<'c> = dyn Fn(&Observation, &HandEnvelope, &[&ObservedObject], u32) -> Vec<(Candidate, f32)> + 'c;
+pub(super) type Candidates<'c> = dyn Fn(&Seen, &HandEnvelope, &[&ObservedObject], u32) -> Vec<(Candidate, f32)> + 'c;
 
 /// The turns to try [deg]: `turns`, then, for a hand whose two sides differ (the Barrett:
 /// finger 3 alone on one, fingers 1 and 2 side by side on the other), each turned half round.
@@ -511,7 +565,22 @@ pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Optio
 /// the grasps `candidates_of` offers for them: by `rank`, then the least cost, the wrist's
 /// turn to the grasp included (`TURN_COST`).
 pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &Candidates) -> Option<GraspPlan> {
+    best_plan_of(obs, hand, p, candidates_of, Finish::Hopeful)
+}
+
+/// Which candidates `best_plan_of` makes every check for.
+#[derive(Copy, Clone, PartialEq)]
+enum Finish {
+    /// those that may still beat the best so far
+    Hopeful,
+    /// all of them: the same plan, slower (for checking that it is)
+    #[cfg(test)]
+    All,
+}
+
+fn best_plan_of(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &Candidates, finish: Finish) -> Option<GraspPlan> {
     let seeds = seeds(obs);
+    let seen = Seen::new(obs);
     let mut best: Option<(Rank, GraspPlan, f32)> = None;
     for &seed in &seeds {
         let s = &obs.objects[seed];
@@ -533,11 +602,18 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
             let set: Vec<&ObservedObject> = members.iter().map(|&i| &obs.objects[i]).collect();
             let cover = cover_distance(obs, &members, &set);
             let level = side_by_side(&set);
-            for (mut c, cost) in candidates_of(obs, hand, &set, p) {
+            for (mut c, cost) in candidates_of(&seen, hand, &set, p) {
                 let covered = cover < 0.5 * c.plan.opening;
                 c.plan.feasible &= !covered && level;
-                let mine = rank(obs, &c, covered, level, p);
                 let cost = cost + TURN_COST * hand.turn_to(c.plan.yaw, obs.tcp_yaw);
+                // the most it can rank, its checks against every object still pending: a
+                // candidate sure to lose is not finished
+                let hope = rank(obs, &c, covered, level, p);
+                if finish == Finish::Hopeful && best.as_ref().is_some_and(|(theirs, _, bcost)| hope < *theirs || (hope == *theirs && cost >= *bcost)) {
+                    continue;
+                }
+                c.finish(&seen, hand, p);
+                let mine = rank(obs, &c, covered, level, p);
                 if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
                     best = Some((mine, c.plan, cost));
                 }
@@ -702,8 +778,8 @@ mod tests {
         // side) at +x, under finger 1 or 2 (37.5 mm) at -x
         let beside_3 = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(0.045, 0.035, 0.0)]);
         let beside_12 = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.045, 0.035, 0.0)]);
-        assert_eq!(landing_depth(&beside_3, &hand, centre, 0.0, 0.059), 0.0);
-        assert!(landing_depth(&beside_12, &hand, centre, 0.0, 0.059) > 0.0);
+        assert_eq!(landing_depth(&Seen::new(&beside_3), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)), 0.0);
+        assert!(landing_depth(&Seen::new(&beside_12), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)) > 0.0);
         // the planner turns finger 3 towards the neighbour
         let plan = SinglePick.plan(&beside_12, &hand, 1).unwrap();
         assert!(plan.feasible, "{plan:?}");
@@ -757,7 +833,7 @@ mod tests {
             ObservedObject { position: Vec3::new(0.008, 0.0, 0.045), half_extents: Vec3::splat(0.01), footprint: Vec2::splat(0.01), ..cube_at(0.0, 0.0, 0.0) };
         let obs = observation(vec![cube_at(0.0, 0.0, 0.0), small, cube_at(0.09, 0.0, 0.0)]);
         let covered = |i: usize| {
-            let plan = grasp_of(&obs, &hand, &[&obs.objects[i]], 1, 0.0, Vec2::ZERO, CLEARANCE).0.plan;
+            let plan = grasp_of(&Seen::new(&obs), &hand, &[&obs.objects[i]], 1, 0.0, Vec2::ZERO, CLEARANCE).0.plan;
             cover_distance(&obs, &[i], &[&obs.objects[i]]) < 0.5 * plan.opening
         };
         assert!(covered(0));
@@ -776,11 +852,11 @@ mod tests {
         // along, under a finger
         let obs = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.02, 0.05, 0.0)]);
         let centre = Vec3::new(0.0, 0.0, 0.033);
-        assert_eq!(swept(&obs, &hand, centre, 0.0, 0.059), 1);
-        assert!(landing_depth(&obs, &hand, centre, 0.0, 0.059) > 0.0);
+        assert_eq!(swept(&Seen::new(&obs), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)), 1);
+        assert!(landing_depth(&Seen::new(&obs), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)) > 0.0);
         // moved out of the fingers' width, it is clear
         let clear = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.02, 0.06, 0.0)]);
-        assert_eq!(landing_depth(&clear, &hand, centre, 0.0, 0.059), 0.0);
+        assert_eq!(landing_depth(&Seen::new(&clear), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)), 0.0);
     }
 
     #[test]
@@ -823,7 +899,7 @@ mod tests {
         };
         // the closing axis's turn off the object's long axis, folded into 0 .. 90 degrees
         let turns = |o: &ObservedObject| -> Vec<f32> {
-            candidates(&observation(vec![*o]), &barrett(), &[o], 1)
+            candidates(&Seen::new(&observation(vec![*o])), &barrett(), &[o], 1)
                 .iter()
                 .map(|(c, _)| {
                     let off = (c.plan.yaw - long).to_degrees().rem_euclid(180.0);
@@ -843,12 +919,49 @@ mod tests {
         // cube's only by the shifts tried: across the closing axis at most half of 17.5 mm
         let cube = cube_at(0.0, 0.0, 0.0);
         let obs = observation(vec![cube]);
-        let offsets: Vec<f32> = candidates(&obs, &barrett(), &[&cube], 1)
+        let offsets: Vec<f32> = candidates(&Seen::new(&obs), &barrett(), &[&cube], 1)
             .iter()
             .map(|(c, _)| (c.plan.position.truncate() - cube.position.truncate()).dot(Vec2::from_angle(c.plan.yaw).perp()).abs())
             .collect();
         let widest = offsets.iter().fold(0.0f32, |a, &b| a.max(b));
         assert!(widest <= ACROSS_SHARE * 0.0175 + 1e-5, "{widest}");
         assert!(widest > 0.007, "no shift across tried: {widest}");
+    }
+
+    /// Random piles of 30 cubes, lying bars and balls, some on a second layer, with missed
+    /// spots and a turned wrist: the plan from the candidates that may still win is the plan
+    /// from all of them, to the bit, for both top-down hands and one to three objects.
+    #[test]
+    fn a_plan_finishes_only_the_candidates_that_may_win_and_is_the_same() {
+        let mut rng = crate::rng::Rng::new(17);
+        for pile in 0..6 {
+            let mut objects = Vec::new();
+            for i in 0..30 {
+                let (x, y) = (-0.13 + 0.26 * rng.f32(), -0.085 + 0.17 * rng.f32());
+                let base = cube_at(x, y, std::f32::consts::TAU * rng.f32());
+                let mut o = match i % 3 {
+                    0 => base,
+                    1 => ObservedObject { footprint: Vec2::new(0.03, 0.01), rounded: true, ..base },
+                    _ => ObservedObject { rounded: true, ..base },
+                };
+                if rng.f32() < 0.25 {
+                    o.position.z += 0.035;
+                }
+                o.id = i;
+                objects.push(o);
+            }
+            let mut obs = observation(objects);
+            obs.missed = vec![Vec2::new(rng.f32() * 0.1, 0.0)];
+            obs.tcp_yaw = rng.f32() * 3.0;
+            for name in ["robotiq_2f85", "barrett_bh8"] {
+                let hand = hand(name);
+                for p in 1..=3 {
+                    let hopeful = best_plan_of(&obs, &hand, p, &candidates, Finish::Hopeful);
+                    let all = best_plan_of(&obs, &hand, p, &candidates, Finish::All);
+                    assert!(hopeful.is_some());
+                    assert_eq!(hopeful, all, "pile {pile}, {name}, p = {p}");
+                }
+            }
+        }
     }
 }

@@ -22,6 +22,8 @@ pub fn run(a: &[String], flags: &Flags) {
     let given = flags.var("seeds").ok().and_then(|s| s.split_once(':').map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap())));
     let (seed0, sweep_seed) = given.unwrap_or(if test_seeds { (0x5eed, 11) } else { (1000, 7) });
     let mut ok = 0;
+    // wall seconds the strategies spent planning, over every trial
+    let mut planning = 0.0;
     for trial in 0..trials {
         let spec = TrialSpec {
             trial_id: trial as u64,
@@ -32,7 +34,8 @@ pub fn run(a: &[String], flags: &Flags) {
             params: params.clone(),
             record: Default::default(),
         };
-        let r = ctx.run(&spec, &mut ws);
+        let (r, times) = ctx.run_profiled(&spec, &mut ws);
+        planning += times.plan;
         if r.success {
             ok += 1;
         }
@@ -63,4 +66,5 @@ pub fn run(a: &[String], flags: &Flags) {
         }
     }
     println!("{ok}/{trials} succeeded");
+    println!("planning {planning:.3} s of wall time");
 }
