@@ -131,14 +131,9 @@ fn main() {
     }
 }
 
-/// The sample's stand-in for an object: its shape family (`cube_l_s` -> `cube`).
-fn family(object: &str) -> &str {
-    object.split('_').next().unwrap_or(object)
-}
-
 /// A cell's cost group: hand, scenario, protocol, target and shape family.
 fn group(key: &CellKey) -> (String, &'static str, &'static str, u32, String) {
-    (key.hand.clone(), key.scenario.name(), key.protocol.name(), key.target, family(&key.object).to_string())
+    (key.hand.clone(), key.scenario.name(), key.protocol.name(), key.target, eta::family(&key.object).to_string())
 }
 
 fn project_paper(sample_trials: u32, slice: u64) {
@@ -185,17 +180,17 @@ fn project_paper(sample_trials: u32, slice: u64) {
     let sim_seconds: f64 = walls.iter().map(|w| w.2 as f64 * 0.002).sum();
     let cpu: f64 = walls.iter().map(|w| w.1).sum();
     println!("sample: {:.0} s wall, {cpu:.0} trial-seconds, {:.1} simulated seconds per trial-second", sample_wall, sim_seconds / cpu);
-    // the ETA's priors: seconds per unit of work of each protocol, hand and scenario
-    let mut per_unit: BTreeMap<(Protocol, String, Scenario), (f64, u64)> = BTreeMap::new();
+    // the ETA's priors: seconds per unit of work of each protocol, hand, scenario and family
+    let mut per_unit: BTreeMap<(Protocol, String, Scenario, &str), (f64, u64)> = BTreeMap::new();
     for &(cell, wall, _) in &walls {
         let cell = &plan.cells[cell];
-        let e = per_unit.entry((cell.key.protocol, cell.key.hand.clone(), cell.key.scenario)).or_default();
+        let e = per_unit.entry((cell.key.protocol, cell.key.hand.clone(), cell.key.scenario, eta::family(&cell.key.object))).or_default();
         e.0 += wall;
         e.1 += eta::work_units(&cell.key, &cell.params);
     }
-    println!("seconds per unit of work (the priors of runs::sweep::eta), per protocol, hand and scenario:");
-    for ((protocol, hand, scenario), (wall, units)) in &per_unit {
-        println!("    (Protocol::{protocol:?}, \"{hand}\", Scenario::{scenario:?}, {:.4}),", wall / *units as f64);
+    println!("seconds per unit of work (the priors of runs::sweep::eta), per protocol, hand, scenario and shape family:");
+    for ((protocol, hand, scenario, family), (wall, units)) in &per_unit {
+        println!("    (Protocol::{protocol:?}, \"{hand}\", Scenario::{scenario:?}, \"{family}\", {:.4}),", wall / *units as f64);
     }
 
     // the projection: each cell that runs costs its group's mean trial time, per trial
