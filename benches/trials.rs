@@ -9,8 +9,10 @@
 //!
 //! `cargo bench --bench trials -- --project-paper [--sample-trials N] [--slice K]`: the `paper`
 //! preset's projected time on this machine from a sample of its cells (every hand, scenario,
-//! protocol and target, one medium object per shape standing for its three sizes), and, with
-//! `--slice K`, a real run of the preset's shard 0/K beside that slice's projection.
+//! protocol and target, one medium object per shape standing for its three sizes), also in
+//! units of a fixed engine workload run beside it (`pace`), which compares across sittings
+//! where the hours move with the machine's load; and, with `--slice K`, a real run of the
+//! preset's shard 0/K beside that slice's projection.
 //!
 //! Figures are printed, never asserted.
 
@@ -20,6 +22,7 @@ use std::time::Instant;
 use engine::Workspace;
 use rayon::prelude::*;
 use runs::sweep::{eta, presets, NoProgress, Plan, RunOptions, Shard, TrialRunner};
+use scenarios::bench_scenes::{build_model, BenchScene};
 use scenarios::hands::HandParams;
 use scenarios::params::{SettingValue, TrialParams};
 use scenarios::protocols::{Phase, PhaseTimes, TrialContext};
@@ -159,16 +162,26 @@ fn project_paper(sample_trials: u32, slice: u64) {
         sample.len()
     );
     let ctx = TrialContext::new();
-    let start = Instant::now();
+    // the sample in quarters, the pace reference before, between and after them
+    let mut paces = vec![pace(threads)];
+    let mut sample_wall = 0.0;
     // (cell, wall seconds, steps) of each sampled trial
-    let walls: Vec<(usize, f64, u64)> = sample
-        .par_iter()
-        .map_init(Workspace::new, |ws, &index| {
+    let mut walls: Vec<(usize, f64, u64)> = Vec::new();
+    for quarter in sample.chunks(sample.len().div_ceil(4)) {
+        let start = Instant::now();
+        walls.par_extend(quarter.par_iter().map_init(Workspace::new, |ws, &index| {
             let r = ctx.run(&plan.spec(index), ws);
             ((index / plan.trials as u64) as usize, r.wall_seconds, r.sim_steps)
-        })
-        .collect();
-    let sample_wall = start.elapsed().as_secs_f64();
+        }));
+        sample_wall += start.elapsed().as_secs_f64();
+        paces.push(pace(threads));
+    }
+    let reference = paces.iter().sum::<f64>() / paces.len() as f64;
+    let each: Vec<String> = paces.iter().map(|p| format!("{p:.3}")).collect();
+    println!(
+        "pace: the reference (P30 falling, {PACE_STEPS} steps, sleeping off, one copy per thread at once) took {reference:.3} s, the mean of {} before, between and after the sample's quarters",
+        each.join(", ")
+    );
     let mut by_group: BTreeMap<_, (f64, u32)> = BTreeMap::new();
     for &(cell, wall, _) in &walls {
         let e = by_group.entry(group(&plan.cells[cell].key)).or_default();
@@ -213,6 +226,7 @@ fn project_paper(sample_trials: u32, slice: u64) {
         per_protocol.values().map(|v| v.1).sum::<u64>(),
         total / threads as f64 / 3600.0
     );
+    println!("  all  in references: {:.0} (the preset's wall on {threads} threads over the reference's)", total / threads as f64 / reference);
 
     if slice == 0 {
         return;
@@ -233,4 +247,26 @@ fn project_paper(sample_trials: u32, slice: u64) {
         total / threads as f64 / 3600.0 * measured / projected
     );
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// steps of the pace reference
+const PACE_STEPS: usize = 3000;
+
+/// This sitting's pace: wall seconds of a fixed engine workload, the P30 pile falling from its
+/// grid and lying for `PACE_STEPS` steps with sleeping off, one copy on each of `threads`
+/// workers at once (as the sampled trials run), the mean of three. Trial times follow the machine's pace
+/// from one sitting to the next (the same build sampled in 384 s and in 569 s), so the
+/// projection over this reference compares across sittings where the hours do not.
+fn pace(threads: usize) -> f64 {
+    let scene = BenchScene::P30.describe();
+    let model = build_model(&scene, scene.settings());
+    let start = Instant::now();
+    (0..3 * threads).into_par_iter().for_each(|_| {
+        let mut state = engine::State::new(&model);
+        let mut ws = Workspace::new();
+        for _ in 0..PACE_STEPS {
+            engine::step(&model, &mut state, &mut ws);
+        }
+    });
+    start.elapsed().as_secs_f64() / 3.0
 }
