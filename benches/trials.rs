@@ -163,7 +163,9 @@ fn project_paper(sample_trials: u32, slice: u64) {
     );
     let ctx = TrialContext::new();
     // the sample in quarters, the pace reference before, between and after them
-    let mut paces = vec![pace(threads)];
+    let reference_scene = BenchScene::P30.describe();
+    let reference_model = build_model(&reference_scene, reference_scene.settings());
+    let mut paces = vec![pace(&reference_model, threads)];
     let mut sample_wall = 0.0;
     // (cell, wall seconds, steps) of each sampled trial
     let mut walls: Vec<(usize, f64, u64)> = Vec::new();
@@ -174,7 +176,7 @@ fn project_paper(sample_trials: u32, slice: u64) {
             ((index / plan.trials as u64) as usize, r.wall_seconds, r.sim_steps)
         }));
         sample_wall += start.elapsed().as_secs_f64();
-        paces.push(pace(threads));
+        paces.push(pace(&reference_model, threads));
     }
     let reference = paces.iter().sum::<f64>() / paces.len() as f64;
     let each: Vec<String> = paces.iter().map(|p| format!("{p:.3}")).collect();
@@ -252,20 +254,19 @@ fn project_paper(sample_trials: u32, slice: u64) {
 /// steps of the pace reference
 const PACE_STEPS: usize = 3000;
 
-/// This sitting's pace: wall seconds of a fixed engine workload, the P30 pile falling from its
-/// grid and lying for `PACE_STEPS` steps with sleeping off, one copy on each of `threads`
-/// workers at once (as the sampled trials run), the mean of three. Trial times follow the machine's pace
-/// from one sitting to the next (the same build sampled in 384 s and in 569 s), so the
-/// projection over this reference compares across sittings where the hours do not.
-fn pace(threads: usize) -> f64 {
-    let scene = BenchScene::P30.describe();
-    let model = build_model(&scene, scene.settings());
+/// This sitting's pace: wall seconds of a fixed engine workload, `model` (the P30 pile, sleeping
+/// off) falling from its grid and lying for `PACE_STEPS` steps, one copy on each of `threads`
+/// workers at once (as the sampled trials run), the mean of three. Trial times follow the
+/// machine's pace from one sitting to the next (one build's sample took 569, 665 and 640 s on
+/// one afternoon), so the projection over this reference compares across sittings where the
+/// hours do not.
+fn pace(model: &engine::Model, threads: usize) -> f64 {
     let start = Instant::now();
     (0..3 * threads).into_par_iter().for_each(|_| {
-        let mut state = engine::State::new(&model);
+        let mut state = engine::State::new(model);
         let mut ws = Workspace::new();
         for _ in 0..PACE_STEPS {
-            engine::step(&model, &mut state, &mut ws);
+            engine::step(model, &mut state, &mut ws);
         }
     });
     start.elapsed().as_secs_f64() / 3.0

@@ -122,20 +122,18 @@ pub fn step(model: &Model, state: &mut State, ws: &mut Workspace) {
     let settings = &model.settings;
     let clock = ws.timing.then(Instant::now);
 
-    // kinematic bodies are awake exactly when they move
+    // kinematic bodies are awake exactly when they move; without sleeping, every dynamic body
+    // is awake
+    let mut anything_moves = false;
     for i in 0..model.body_count() {
-        if model.body_kind[i] == BodyKind::Kinematic {
-            state.body_awake[i] = state.body_velocity[i] != Vec3::ZERO || state.body_angular_velocity[i] != Vec3::ZERO;
+        match model.body_kind[i] {
+            BodyKind::Kinematic => state.body_awake[i] = state.body_velocity[i] != Vec3::ZERO || state.body_angular_velocity[i] != Vec3::ZERO,
+            BodyKind::Dynamic if !settings.sleeping => state.body_awake[i] = true,
+            _ => {}
         }
+        anything_moves |= is_active(model, state, i);
     }
-    if !settings.sleeping {
-        for i in 0..model.body_count() {
-            if model.body_kind[i] == BodyKind::Dynamic {
-                state.body_awake[i] = true;
-            }
-        }
-    }
-    if !ws.full_steps_when_still && !(0..model.body_count()).any(|i| is_active(model, state, i)) {
+    if !ws.full_steps_when_still && !anything_moves {
         still_step(model, state, ws);
         return;
     }

@@ -266,7 +266,7 @@ pub(super) struct Candidate {
     /// the checks against every object still to make (`finish`); until then the plan's swept
     /// count and the landing are the best they can come out (p and 0), so that `rank` gives
     /// the most the candidate can rank and a plan sure to lose is never finished
-    pub pending: Option<Pending>,
+    pending: Option<Pending>,
 }
 
 /// What a candidate's checks against every object need besides its plan.
@@ -568,6 +568,12 @@ pub(super) fn best_plan_by(obs: &Observation, hand: &HandEnvelope, p: u32, candi
     best_plan_of(obs, hand, p, candidates_of, Finish::Hopeful)
 }
 
+/// Whether a plan of `rank` at `cost` takes the place of the best so far: it ranks higher, or
+/// as high at a lower cost.
+fn beats(best: &Option<(Rank, GraspPlan, f32)>, rank: Rank, cost: f32) -> bool {
+    best.as_ref().map_or(true, |(theirs, _, their_cost)| rank > *theirs || (rank == *theirs && cost < *their_cost))
+}
+
 /// Which candidates `best_plan_of` makes every check for.
 #[derive(Copy, Clone, PartialEq)]
 enum Finish {
@@ -607,14 +613,13 @@ fn best_plan_of(obs: &Observation, hand: &HandEnvelope, p: u32, candidates_of: &
                 c.plan.feasible &= !covered && level;
                 let cost = cost + TURN_COST * hand.turn_to(c.plan.yaw, obs.tcp_yaw);
                 // the most it can rank, its checks against every object still pending: a
-                // candidate sure to lose is not finished
-                let hope = rank(obs, &c, covered, level, p);
-                if finish == Finish::Hopeful && best.as_ref().is_some_and(|(theirs, _, bcost)| hope < *theirs || (hope == *theirs && cost >= *bcost)) {
+                // candidate that would not beat the best even so is not finished
+                if finish == Finish::Hopeful && !beats(&best, rank(obs, &c, covered, level, p), cost) {
                     continue;
                 }
                 c.finish(&seen, hand, p);
                 let mine = rank(obs, &c, covered, level, p);
-                if best.as_ref().map_or(true, |(theirs, _, bcost)| mine > *theirs || (mine == *theirs && cost < *bcost)) {
+                if beats(&best, mine, cost) {
                     best = Some((mine, c.plan, cost));
                 }
             }

@@ -334,6 +334,7 @@ mod tests {
         assert_eq!(eta_text(Some(12_600.0)), "3.5 h");
         assert_eq!(eta_text(None), "-");
     }
+
     #[test]
     fn each_shape_family_not_yet_seen_costs_its_own_prior() {
         // cones sort before cubes: the cone trials finish first, and the cubes still to run
