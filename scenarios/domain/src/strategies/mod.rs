@@ -47,6 +47,15 @@ pub struct ObservedObject {
     /// than flat faces: the robot knows which object type it picks, as a model-based pose
     /// estimate and the depth perception's `ObjectHint` do
     pub rounded: bool,
+    /// whether its top is curved every way (a sphere or an ellipsoid): it stands at its full
+    /// height over its centre alone, and falls away towards its footprint's edge like an
+    /// ellipsoid's cap (`ObservedObject::dome_height`)
+    pub domed: bool,
+}
+
+/// Whether a shape's top is curved every way (`ObservedObject::domed`).
+pub fn domed_top(shape: &engine::ShapeDef) -> bool {
+    matches!(shape, engine::ShapeDef::Sphere { .. } | engine::ShapeDef::Ellipsoid { .. })
 }
 
 /// Whether a shape's sides are curved rather than flat faces (`ObservedObject::rounded`).
@@ -59,6 +68,16 @@ impl ObservedObject {
     /// height of its top [m]
     pub fn top(&self) -> f32 {
         self.position.z + self.half_extents.z
+    }
+
+    /// How high a domed object stands at `offset` from its centre in the plane, given its
+    /// footprint frame's x axis (`footprint_x`): an ellipsoid's cap over its footprint's
+    /// ellipse (exact for a sphere and for an ellipsoid lying on a principal axis), `None` off
+    /// that ellipse [m].
+    pub fn dome_height(&self, offset: glam::Vec2, footprint_x: glam::Vec2) -> Option<f32> {
+        let (u, v) = (offset.dot(footprint_x) / self.footprint.x, footprint_x.perp_dot(offset) / self.footprint.y);
+        let q = u * u + v * v;
+        (q <= 1.0).then(|| self.position.z + self.half_extents.z * (1.0 - q).sqrt())
     }
 
     pub fn bottom(&self) -> f32 {

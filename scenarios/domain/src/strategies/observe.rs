@@ -49,6 +49,7 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
             yaw,
             footprint,
             rounded: super::curved_sides(&model.body_shape()[i].def),
+            domed: super::domed_top(&model.body_shape()[i].def),
         });
     }
     Observation {

@@ -108,6 +108,8 @@ impl Word for ObservationKind {
 pub struct ObjectHint {
     /// whether its sides are curved (`super::curved_sides`)
     pub rounded: bool,
+    /// whether its top is curved every way (`super::domed_top`)
+    pub domed: bool,
     /// half extents of the object at its natural rest, turned so x is the longer side in the
     /// plane [m]
     pub half_extents: Vec3,
@@ -231,6 +233,7 @@ impl ObjectHint {
         let tilt_slope = if sxx > 0.0 { (sxy / sxx).max(0.0) } else { 0.0 };
         ObjectHint {
             rounded: super::curved_sides(shape),
+            domed: super::domed_top(shape),
             steepest: steepest_top(shape, rotation),
             half_extents: half,
             rest: rotation,
@@ -611,6 +614,7 @@ pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Ob
                 yaw: s.yaw,
                 footprint: h.truncate(),
                 rounded: hint.rounded,
+                domed: hint.domed,
             }
         })
         .collect();

@@ -36,6 +36,13 @@
 //! neighbours are. That took Barrett single picks on 12-cube surfaces from 75 to 94 of 100
 //! (`probe trial barrett_bh8 cube_m_s surface opo 1 100 --set n_objects=12`; the tests'
 //! seeds, `--seeds test`, 40 trials: 30 to 37).
+//!
+//! A domed neighbour (a sphere or an ellipsoid, `ObservedObject::domed`) is landed on where
+//! its cap stands above the fingers' underside, not by its top over its whole footprint: a
+//! finger passing over a ball's side meets it up to a radius lower. Over 40 trials of the
+//! Robotiq and the Barrett on spheres and ellipsoids (piles and surfaces, p = 1 and 2,
+//! `data/sweeps/domed_opo.toml`) that held p in 416 rounds of 640 against 376: the Barrett's
+//! sphere single picks from piles 11 to 24, the Robotiq's ellipsoid pairs from piles 13 to 26.
 
 use engine::Vec3;
 use glam::Vec2;
@@ -220,10 +227,43 @@ fn landing_depth(seen: &Seen, hand: &HandEnvelope, centre: Vec3, axis: Vec2, ope
             let in_zone = along + r_along > inner && near < inner + hand.outer_reach;
             let width = if signed_along > 0.0 { hand.far_half_width } else { hand.outer_half_width };
             let side = off_axis < width + r_across;
-            let underside = lowest + hand.outer_rise * (near - inner) / hand.outer_reach;
-            (in_zone && side).then(|| o.top() - underside)
+            let underside = |a: f32| lowest + hand.outer_rise * (a - inner) / hand.outer_reach;
+            if !(in_zone && side) {
+                return None;
+            }
+            if !o.domed {
+                return Some(o.top() - underside(near));
+            }
+            // a dome under the finger: the most it stands above the underside at each step
+            // along the finger, across the finger where the dome stands highest
+            let out = axis * signed_along.signum();
+            let (lo, hi) = (near, (along + r_along).min(inner + hand.outer_reach));
+            let (c0, ridge) = (d.dot(across), dome_ridge(o, frame, out, across));
+            (0..=DOME_SAMPLES)
+                .filter_map(|i| {
+                    let a = lo + (hi - lo) * i as f32 / DOME_SAMPLES as f32;
+                    let c = (c0 - ridge * (a - along)).clamp(-width, width);
+                    let offset = out * (a - along) + across * (c - c0);
+                    o.dome_height(offset, frame).map(|h| h - underside(a))
+                })
+                .reduce(f32::max)
         })
         .fold(0.0, f32::max)
+}
+
+/// steps along a finger at which `landing_depth` measures a dome under it: 1.5 mm apart
+/// at the most over a 35 mm ball, where a dome's height differs by 0.02 mm from its top
+const DOME_SAMPLES: usize = 24;
+
+/// How far across the finger a dome's highest point moves per unit along it (`out`, the
+/// finger's outward unit direction; `across` the unit across it): the slope of the line of
+/// its footprint ellipse's points nearest the centre for each step along. Zero when the
+/// footprint's axes run along and across the finger.
+fn dome_ridge(o: &ObservedObject, frame: Vec2, out: Vec2, across: Vec2) -> f32 {
+    let side = frame.perp();
+    let (au, av) = (out.dot(frame) / o.footprint.x, out.dot(side) / o.footprint.y);
+    let (cu, cv) = (across.dot(frame) / o.footprint.x, across.dot(side) / o.footprint.y);
+    (au * cu + av * cv) / (cu * cu + cv * cv)
 }
 
 /// how far past an object's largest reach `landing_depth` still looks at it [m]
@@ -862,6 +902,64 @@ mod tests {
         // moved out of the fingers' width, it is clear
         let clear = observation(vec![cube_at(0.0, 0.0, 0.0), cube_at(-0.02, 0.06, 0.0)]);
         assert_eq!(landing_depth(&Seen::new(&clear), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)), 0.0);
+    }
+
+    /// A domed object (`ObservedObject::domed`) on the floor at (x, y): footprint radii
+    /// `radii` along and across its footprint frame turned by `yaw`, height 2 `half_height`.
+    fn dome_at(x: f32, y: f32, yaw: f32, radii: Vec2, half_height: f32) -> ObservedObject {
+        let (c, s) = (yaw.cos(), yaw.sin());
+        let half = Vec2::new((radii.x * c).hypot(radii.y * s), (radii.x * s).hypot(radii.y * c));
+        ObservedObject {
+            position: Vec3::new(x, y, half_height),
+            half_extents: half.extend(half_height),
+            yaw,
+            footprint: radii,
+            rounded: true,
+            domed: true,
+            ..cube_at(x, y, yaw)
+        }
+    }
+
+    #[test]
+    fn a_dome_under_a_finger_is_landed_on_as_deep_as_its_cap_stands_over_the_underside() {
+        let hand = barrett();
+        let (opening, z) = (0.059, 0.045);
+        let (reach, inner) = (hand.reach_below_at(opening), 0.5 * opening);
+        let (lowest, k) = (z - reach, hand.outer_rise / hand.outer_reach);
+        let centre = Vec3::new(0.0, 0.0, z);
+        let landing = |o: ObservedObject| landing_depth(&Seen::new(&observation(vec![o])), &hand, centre, Vec2::X, opening, reach);
+        // a 35 mm ball 20 mm out past finger 3's inner face: its cap meets the underside,
+        // rising at k, highest above it where the cap's slope is k (r k / sqrt(1 + k^2) short
+        // of its centre), by r sqrt(1 + k^2) - k (a0 - inner) over its centre's height
+        let (r, a0) = (0.0175, inner + 0.02);
+        let ball = landing(dome_at(a0, 0.0, 0.0, Vec2::splat(r), r));
+        let expected = r + r * (1.0 + k * k).sqrt() - k * (a0 - inner) - lowest;
+        assert!(expected > 0.003, "the case lands: {expected}");
+        assert!((ball - expected).abs() < 5e-5, "ball {ball} against {expected}");
+        // a box of the same footprint stands at its full height at its near edge
+        let boxed = landing(ObservedObject { position: Vec3::new(a0, 0.0, r), ..cube_at(a0, 0.0, 0.0) });
+        assert!((boxed - (2.0 * r - lowest - k * (a0 - r - inner))).abs() < 1e-6 && boxed > ball + 0.005, "box {boxed}, ball {ball}");
+        // a lying ellipsoid turned 35 degrees, off the axis under fingers 1 and 2: against the
+        // highest its cap stands over the underside at 600 x 600 points of the finger's strip
+        let (yaw, radii, hz) = (35f32.to_radians(), Vec2::new(0.0175, 0.0125), 0.0125);
+        let o = dome_at(-inner - 0.004, 0.021, yaw, radii, hz);
+        let (fx, fy) = (Vec2::from_angle(yaw), Vec2::from_angle(yaw).perp());
+        let mut most = f32::MIN;
+        for i in 0..=600 {
+            for j in 0..=600 {
+                let a = inner + hand.outer_reach * i as f32 / 600.0;
+                let c = hand.outer_half_width * (2.0 * j as f32 / 600.0 - 1.0);
+                let d = Vec2::new(-a, c) - o.position.truncate();
+                let q = (d.dot(fx) / radii.x).powi(2) + (d.dot(fy) / radii.y).powi(2);
+                if q <= 1.0 {
+                    most = most.max(hz + hz * (1.0 - q).sqrt() - (lowest + k * (a - inner)));
+                }
+            }
+        }
+        let turned = landing(o);
+        assert!(most > 0.002 && (turned - most).abs() < 5e-5, "ellipsoid {turned} against {most} on the grid");
+        // moved clear of the fingers' underside, neither is landed on
+        assert_eq!(landing(dome_at(a0, 0.0, 0.0, Vec2::splat(r), r - 0.01)), 0.0);
     }
 
     #[test]
