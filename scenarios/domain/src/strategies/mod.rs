@@ -47,15 +47,54 @@ pub struct ObservedObject {
     /// than flat faces: the robot knows which object type it picks, as a model-based pose
     /// estimate and the depth perception's `ObjectHint` do
     pub rounded: bool,
-    /// whether its top is curved every way (a sphere or an ellipsoid): it stands at its full
-    /// height over its centre alone, and falls away towards its footprint's edge like an
-    /// ellipsoid's cap (`ObservedObject::dome_height`)
-    pub domed: bool,
+    /// the shape of its top, as a finger coming down beside it meets it
+    pub crown: Crown,
 }
 
-/// Whether a shape's top is curved every way (`ObservedObject::domed`).
-pub fn domed_top(shape: &engine::ShapeDef) -> bool {
-    matches!(shape, engine::ShapeDef::Sphere { .. } | engine::ShapeDef::Ellipsoid { .. })
+/// The shape of an object's top: where a finger passing over its side meets it.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum Crown {
+    /// at its top's height over its whole footprint box (a box, a standing cylinder, and
+    /// whatever else)
+    Flat,
+    /// curved every way (a sphere or an ellipsoid): an ellipsoid's cap over its footprint's
+    /// ellipse, exact for a sphere and for an ellipsoid lying on a principal axis
+    Dome,
+    /// curved across the unit direction `along` in the plane and straight along it (a lying
+    /// cylinder): a half ellipse `radius` wide either side of its axis, `half_length` long
+    /// either way along it [m]
+    Ridge { along: glam::Vec2, half_length: f32, radius: f32 },
+}
+
+/// how near level a cylinder's axis lies for its top to be a ridge (sin 5 degrees): tilted
+/// more, one end's rim stands above the curve
+const LYING: f32 = 0.087;
+
+impl Crown {
+    /// The crown of `shape` turned by `rotation`.
+    pub fn of(shape: &engine::ShapeDef, rotation: Quat) -> Crown {
+        use engine::ShapeDef;
+        match *shape {
+            ShapeDef::Sphere { .. } | ShapeDef::Ellipsoid { .. } => Crown::Dome,
+            // the engine's cylinder stands along its own z
+            ShapeDef::Cylinder { radius, half_height } => {
+                let axis = rotation * Vec3::Z;
+                match axis.truncate().try_normalize() {
+                    Some(along) if axis.z.abs() < LYING => Crown::Ridge { along, half_length: half_height, radius },
+                    _ => Crown::Flat,
+                }
+            }
+            _ => Crown::Flat,
+        }
+    }
+
+    /// The same crown on an object turned by `yaw` about the vertical.
+    pub fn turned(self, yaw: f32) -> Crown {
+        match self {
+            Crown::Ridge { along, half_length, radius } => Crown::Ridge { along: glam::Vec2::from_angle(yaw).rotate(along), half_length, radius },
+            other => other,
+        }
+    }
 }
 
 /// Whether a shape's sides are curved rather than flat faces (`ObservedObject::rounded`).
@@ -68,16 +107,6 @@ impl ObservedObject {
     /// height of its top [m]
     pub fn top(&self) -> f32 {
         self.position.z + self.half_extents.z
-    }
-
-    /// How high a domed object stands at `offset` from its centre in the plane, given its
-    /// footprint frame's x axis (`footprint_x`): an ellipsoid's cap over its footprint's
-    /// ellipse (exact for a sphere and for an ellipsoid lying on a principal axis), `None` off
-    /// that ellipse [m].
-    pub fn dome_height(&self, offset: glam::Vec2, footprint_x: glam::Vec2) -> Option<f32> {
-        let (u, v) = (offset.dot(footprint_x) / self.footprint.x, footprint_x.perp_dot(offset) / self.footprint.y);
-        let q = u * u + v * v;
-        (q <= 1.0).then(|| self.position.z + self.half_extents.z * (1.0 - q).sqrt())
     }
 
     pub fn bottom(&self) -> f32 {

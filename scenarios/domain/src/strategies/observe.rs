@@ -41,15 +41,16 @@ pub fn observe(model: &Model, state: &State, objects: &[BodyId], bin: &BinDef, n
         let error = rng.gaussian(0.0, noise.yaw as f64) as f32;
         let yaw = footprint_yaw(rotation) + error;
         let footprint = model.body_shape()[i].world_half_extents(Quat::from_rotation_z(-yaw) * rotation).truncate();
+        let seen_rotation = Quat::from_rotation_z(error) * rotation;
         seen.push(ObservedObject {
             id: id as u32,
             position: position + jitter,
-            rotation: Quat::from_rotation_z(error) * rotation,
+            rotation: seen_rotation,
             half_extents: half,
             yaw,
             footprint,
             rounded: super::curved_sides(&model.body_shape()[i].def),
-            domed: super::domed_top(&model.body_shape()[i].def),
+            crown: super::Crown::of(&model.body_shape()[i].def, seen_rotation),
         });
     }
     Observation {

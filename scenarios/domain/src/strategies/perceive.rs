@@ -108,8 +108,8 @@ impl Word for ObservationKind {
 pub struct ObjectHint {
     /// whether its sides are curved (`super::curved_sides`)
     pub rounded: bool,
-    /// whether its top is curved every way (`super::domed_top`)
-    pub domed: bool,
+    /// the shape of its top at that rest (`super::Crown`)
+    pub crown: super::Crown,
     /// half extents of the object at its natural rest, turned so x is the longer side in the
     /// plane [m]
     pub half_extents: Vec3,
@@ -233,7 +233,7 @@ impl ObjectHint {
         let tilt_slope = if sxx > 0.0 { (sxy / sxx).max(0.0) } else { 0.0 };
         ObjectHint {
             rounded: super::curved_sides(shape),
-            domed: super::domed_top(shape),
+            crown: super::Crown::of(shape, rotation),
             steepest: steepest_top(shape, rotation),
             half_extents: half,
             rest: rotation,
@@ -614,7 +614,7 @@ pub fn perceive(image: &DepthImage, camera: &DepthCamera, bin: &BinDef, hint: Ob
                 yaw: s.yaw,
                 footprint: h.truncate(),
                 rounded: hint.rounded,
-                domed: hint.domed,
+                crown: hint.crown.turned(s.yaw),
             }
         })
         .collect();

@@ -18,7 +18,7 @@ pub fn cube_at(x: f32, y: f32, yaw: f32) -> ObservedObject {
         yaw,
         footprint: Vec2::splat(h),
         rounded: false,
-        domed: false,
+        crown: super::Crown::Flat,
     }
 }
 

@@ -37,17 +37,18 @@
 //! (`probe trial barrett_bh8 cube_m_s surface opo 1 100 --set n_objects=12`; the tests'
 //! seeds, `--seeds test`, 40 trials: 30 to 37).
 //!
-//! A domed neighbour (a sphere or an ellipsoid, `ObservedObject::domed`) is landed on where
-//! its cap stands above the fingers' underside, not by its top over its whole footprint: a
-//! finger passing over a ball's side meets it up to a radius lower. Over 40 trials of the
-//! Robotiq and the Barrett on spheres and ellipsoids (piles and surfaces, p = 1 and 2,
-//! `data/sweeps/domed_opo.toml`) that held p in 416 rounds of 640 against 376: the Barrett's
-//! sphere single picks from piles 11 to 24, the Robotiq's ellipsoid pairs from piles 13 to 26.
+//! A neighbour with a curved top (`ObservedObject::crown`) is landed on where that top stands
+//! above the fingers' underside, not by its top's height over its whole footprint: a ball's
+//! cap or a lying cylinder's ridge meets a finger passing over its side up to a radius lower.
+//! Over 40 trials of the Robotiq and the Barrett on spheres, ellipsoids and cylinders (piles
+//! and surfaces, p = 1 and 2, `data/sweeps/curved_opo.toml`) that held p in 648 rounds of 960
+//! against 597: the Barrett's sphere single picks from piles 11 to 24, the Robotiq's
+//! ellipsoid pairs from piles 13 to 26 and its cylinder pairs 17 to 25.
 
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{GraspPlan, HandEnvelope, Observation, ObservedObject, OpensBy, Pushes, Strategy};
+use super::{Crown, GraspPlan, HandEnvelope, Observation, ObservedObject, OpensBy, Pushes, Strategy};
 use crate::hands::BaselineStrategy;
 use crate::trial::Scenario;
 
@@ -231,39 +232,72 @@ fn landing_depth(seen: &Seen, hand: &HandEnvelope, centre: Vec3, axis: Vec2, ope
             if !(in_zone && side) {
                 return None;
             }
-            if !o.domed {
+            if o.crown == Crown::Flat {
                 return Some(o.top() - underside(near));
             }
-            // a dome under the finger: the most it stands above the underside at each step
-            // along the finger, across the finger where the dome stands highest
+            // a curved top under the finger: the most it stands above the underside at steps
+            // along the finger, each across the finger where the top stands highest
             let out = axis * signed_along.signum();
             let (lo, hi) = (near, (along + r_along).min(inner + hand.outer_reach));
-            let (c0, ridge) = (d.dot(across), dome_ridge(o, frame, out, across));
-            (0..=DOME_SAMPLES)
+            let section = crown_section(o, frame, out, across, d.dot(across), width);
+            (0..=CROWN_SAMPLES)
                 .filter_map(|i| {
-                    let a = lo + (hi - lo) * i as f32 / DOME_SAMPLES as f32;
-                    let c = (c0 - ridge * (a - along)).clamp(-width, width);
-                    let offset = out * (a - along) + across * (c - c0);
-                    o.dome_height(offset, frame).map(|h| h - underside(a))
+                    let a = lo + (hi - lo) * i as f32 / CROWN_SAMPLES as f32;
+                    section(a - along).map(|h| h - underside(a))
                 })
                 .reduce(f32::max)
         })
         .fold(0.0, f32::max)
 }
 
-/// steps along a finger at which `landing_depth` measures a dome under it: 1.5 mm apart
-/// at the most over a 35 mm ball, where a dome's height differs by 0.02 mm from its top
-const DOME_SAMPLES: usize = 24;
+/// steps along a finger at which `landing_depth` measures a curved top under it: 1.5 mm
+/// apart at the most over a 35 mm ball, where its height differs by 0.02 mm from its top
+const CROWN_SAMPLES: usize = 24;
 
-/// How far across the finger a dome's highest point moves per unit along it (`out`, the
-/// finger's outward unit direction; `across` the unit across it): the slope of the line of
-/// its footprint ellipse's points nearest the centre for each step along. Zero when the
-/// footprint's axes run along and across the finger.
-fn dome_ridge(o: &ObservedObject, frame: Vec2, out: Vec2, across: Vec2) -> f32 {
-    let side = frame.perp();
+/// The highest a curved top (`o.crown`, not `Flat`) stands across a finger: given how far out
+/// along the finger (unit `out`) from the object's centre, its height at the point across the
+/// finger (unit `across`, the finger `width` either side of the closing axis, the object's
+/// centre `c0` across it) where it stands highest, `None` where it reaches no point of the
+/// finger [m]. `frame` is its footprint frame's x axis.
+fn crown_section(o: &ObservedObject, frame: Vec2, out: Vec2, across: Vec2, c0: f32, width: f32) -> impl Fn(f32) -> Option<f32> + '_ {
+    // the point across is a clamped line through where the top stands highest at each step
+    // out: the footprint ellipse's nearest points to the centre for a dome, the ridge's axis
+    // (within its ends) for a ridge
+    let (side, dome) = (frame.perp(), o.crown == Crown::Dome);
     let (au, av) = (out.dot(frame) / o.footprint.x, out.dot(side) / o.footprint.y);
     let (cu, cv) = (across.dot(frame) / o.footprint.x, across.dot(side) / o.footprint.y);
-    (au * cu + av * cv) / (cu * cu + cv * cv)
+    let dome_slope = (au * cu + av * cv) / (cu * cu + cv * cv);
+    move |da: f32| {
+        let cap = |q: f32| (q <= 1.0).then(|| o.position.z + o.half_extents.z * (1.0 - q).sqrt());
+        match o.crown {
+            Crown::Ridge { along, half_length, radius } => {
+                // its ends taken a micrometre long, so that a finger's first step, at the
+                // near end, is not lost to rounding
+                let half_length = half_length + 1e-6;
+                let (sd, wd) = (across.dot(along), across.perp_dot(along));
+                let (s_out, w_out) = (da * out.dot(along), da * out.perp_dot(along));
+                // across the finger, the stretch within the ridge's ends
+                let (mut lo, mut hi) = (-width, width);
+                if sd.abs() > 1e-6 {
+                    let (e1, e2) = (c0 - (half_length + s_out) / sd, c0 + (half_length - s_out) / sd);
+                    (lo, hi) = (lo.max(e1.min(e2)), hi.min(e1.max(e2)));
+                } else if s_out.abs() > half_length {
+                    return None;
+                }
+                if lo > hi {
+                    return None;
+                }
+                let c = if wd.abs() > 1e-6 { c0 - w_out / wd } else { c0 }.clamp(lo, hi);
+                cap(((w_out + wd * (c - c0)) / radius).powi(2))
+            }
+            _ if dome => {
+                let c = (c0 - dome_slope * da).clamp(-width, width);
+                let (u, v) = (au * da + cu * (c - c0), av * da + cv * (c - c0));
+                cap(u * u + v * v)
+            }
+            _ => None,
+        }
+    }
 }
 
 /// how far past an object's largest reach `landing_depth` still looks at it [m]
@@ -904,7 +938,7 @@ mod tests {
         assert_eq!(landing_depth(&Seen::new(&clear), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)), 0.0);
     }
 
-    /// A domed object (`ObservedObject::domed`) on the floor at (x, y): footprint radii
+    /// A domed object (`Crown::Dome`) on the floor at (x, y): footprint radii
     /// `radii` along and across its footprint frame turned by `yaw`, height 2 `half_height`.
     fn dome_at(x: f32, y: f32, yaw: f32, radii: Vec2, half_height: f32) -> ObservedObject {
         let (c, s) = (yaw.cos(), yaw.sin());
@@ -915,7 +949,7 @@ mod tests {
             yaw,
             footprint: radii,
             rounded: true,
-            domed: true,
+            crown: Crown::Dome,
             ..cube_at(x, y, yaw)
         }
     }
@@ -960,6 +994,66 @@ mod tests {
         assert!(most > 0.002 && (turned - most).abs() < 5e-5, "ellipsoid {turned} against {most} on the grid");
         // moved clear of the fingers' underside, neither is landed on
         assert_eq!(landing(dome_at(a0, 0.0, 0.0, Vec2::splat(r), r - 0.01)), 0.0);
+    }
+
+    /// A cylinder of radius `r` and half length `l` lying on the floor at (x, y), its axis
+    /// turned by `yaw`, as a pose estimate without noise sees it.
+    fn lying_cylinder_at(x: f32, y: f32, yaw: f32, r: f32, l: f32) -> ObservedObject {
+        let rotation = engine::Quat::from_rotation_z(yaw) * engine::Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+        let (c, s) = (yaw.cos().abs(), yaw.sin().abs());
+        ObservedObject {
+            position: Vec3::new(x, y, r),
+            rotation,
+            half_extents: Vec3::new(l * c + r * s, l * s + r * c, r),
+            yaw,
+            footprint: Vec2::new(l, r),
+            rounded: true,
+            crown: Crown::of(&engine::ShapeDef::Cylinder { radius: r, half_height: l }, rotation),
+            ..cube_at(x, y, yaw)
+        }
+    }
+
+    #[test]
+    fn a_lying_cylinder_under_a_finger_is_landed_on_as_deep_as_its_ridge_stands_over_the_underside() {
+        let hand = barrett();
+        let (opening, z) = (0.059, 0.045);
+        let (reach, inner) = (hand.reach_below_at(opening), 0.5 * opening);
+        let (lowest, k) = (z - reach, hand.outer_rise / hand.outer_reach);
+        let centre = Vec3::new(0.0, 0.0, z);
+        let landing = |o: ObservedObject| landing_depth(&Seen::new(&observation(vec![o])), &hand, centre, Vec2::X, opening, reach);
+        let (r, l, a0) = (0.0175, 0.0175, inner + 0.02);
+        // its axis across the finger: the circle of its section under the rising underside,
+        // as a ball's (r sqrt(1 + k^2) - k (a0 - inner) over its centre)
+        let across = lying_cylinder_at(a0, 0.0, std::f32::consts::FRAC_PI_2, r, l);
+        assert!(matches!(across.crown, Crown::Ridge { .. }), "{:?}", across.crown);
+        let expected = r + r * (1.0 + k * k).sqrt() - k * (a0 - inner) - lowest;
+        let across = landing(across);
+        assert!(expected > 0.003 && (across - expected).abs() < 5e-5, "across: {across} against {expected}");
+        // along the finger: its full height from its near end
+        let along = landing(lying_cylinder_at(a0, 0.0, 0.0, r, l));
+        let flat = 2.0 * r - lowest - k * (a0 - l - inner);
+        assert!((along - flat).abs() < 1e-5, "along: {along} against {flat}");
+        // turned 30 degrees, off the axis under fingers 1 and 2: against the highest its top
+        // stands over the underside at 600 x 600 points of the finger's strip
+        let (yaw, x, y) = (30f32.to_radians(), -inner - 0.006, 0.02);
+        let axis = Vec2::from_angle(yaw);
+        let mut most = f32::MIN;
+        for i in 0..=600 {
+            for j in 0..=600 {
+                let a = inner + hand.outer_reach * i as f32 / 600.0;
+                let c = hand.outer_half_width * (2.0 * j as f32 / 600.0 - 1.0);
+                let d = Vec2::new(-a, c) - Vec2::new(x, y);
+                let (s, w) = (d.dot(axis), d.perp_dot(axis));
+                if s.abs() <= l && w.abs() <= r {
+                    most = most.max(r + (r * r - w * w).sqrt() - (lowest + k * (a - inner)));
+                }
+            }
+        }
+        let turned = landing(lying_cylinder_at(x, y, yaw, r, l));
+        assert!(most > 0.002 && (turned - most).abs() < 5e-5, "turned: {turned} against {most} on the grid");
+        // standing, its top is flat
+        let standing = ObservedObject { rotation: engine::Quat::IDENTITY, ..lying_cylinder_at(a0, 0.0, 0.0, r, l) };
+        assert_eq!(Crown::of(&engine::ShapeDef::Cylinder { radius: r, half_height: l }, standing.rotation), Crown::Flat);
     }
 
     #[test]
