@@ -938,6 +938,51 @@ mod tests {
         assert_eq!(landing_depth(&Seen::new(&clear), &hand, centre, Vec2::X, 0.059, hand.reach_below_at(0.059)), 0.0);
     }
 
+    /// The Barrett at a 59 mm opening, its TCP 45 mm up over the origin, closing along x:
+    /// what the crown tests land objects under.
+    struct UnderFinger {
+        hand: HandEnvelope,
+        opening: f32,
+        reach: f32,
+        centre: Vec3,
+        /// half the opening: where each finger's strip starts along x [m]
+        inner: f32,
+        /// the fingertips' underside [m]
+        lowest: f32,
+        /// how steeply the underside rises out from the fingertips
+        k: f32,
+    }
+
+    impl UnderFinger {
+        fn new() -> Self {
+            let (hand, opening, z) = (barrett(), 0.059, 0.045);
+            let reach = hand.reach_below_at(opening);
+            let k = hand.outer_rise / hand.outer_reach;
+            UnderFinger { hand, opening, reach, centre: Vec3::new(0.0, 0.0, z), inner: 0.5 * opening, lowest: z - reach, k }
+        }
+
+        fn landing(&self, o: ObservedObject) -> f32 {
+            landing_depth(&Seen::new(&observation(vec![o])), &self.hand, self.centre, Vec2::X, self.opening, self.reach)
+        }
+
+        /// The most an object's top (its height at a point of the plane, `None` off it)
+        /// stands above the underside over fingers 1 and 2's strip (at -x), at 600 x 600
+        /// points of it [m].
+        fn most_on_grid(&self, top: impl Fn(Vec2) -> Option<f32>) -> f32 {
+            let mut most = f32::MIN;
+            for i in 0..=600 {
+                for j in 0..=600 {
+                    let a = self.inner + self.hand.outer_reach * i as f32 / 600.0;
+                    let c = self.hand.outer_half_width * (2.0 * j as f32 / 600.0 - 1.0);
+                    if let Some(h) = top(Vec2::new(-a, c)) {
+                        most = most.max(h - (self.lowest + self.k * (a - self.inner)));
+                    }
+                }
+            }
+            most
+        }
+    }
+
     /// A domed object (`Crown::Dome`) on the floor at (x, y): footprint radii
     /// `radii` along and across its footprint frame turned by `yaw`, height 2 `half_height`.
     fn dome_at(x: f32, y: f32, yaw: f32, radii: Vec2, half_height: f32) -> ObservedObject {
@@ -956,12 +1001,9 @@ mod tests {
 
     #[test]
     fn a_dome_under_a_finger_is_landed_on_as_deep_as_its_cap_stands_over_the_underside() {
-        let hand = barrett();
-        let (opening, z) = (0.059, 0.045);
-        let (reach, inner) = (hand.reach_below_at(opening), 0.5 * opening);
-        let (lowest, k) = (z - reach, hand.outer_rise / hand.outer_reach);
-        let centre = Vec3::new(0.0, 0.0, z);
-        let landing = |o: ObservedObject| landing_depth(&Seen::new(&observation(vec![o])), &hand, centre, Vec2::X, opening, reach);
+        let f = UnderFinger::new();
+        let (inner, lowest, k) = (f.inner, f.lowest, f.k);
+        let landing = |o: ObservedObject| f.landing(o);
         // a 35 mm ball 20 mm out past finger 3's inner face: its cap meets the underside,
         // rising at k, highest above it where the cap's slope is k (r k / sqrt(1 + k^2) short
         // of its centre), by r sqrt(1 + k^2) - k (a0 - inner) over its centre's height
@@ -978,18 +1020,11 @@ mod tests {
         let (yaw, radii, hz) = (35f32.to_radians(), Vec2::new(0.0175, 0.0125), 0.0125);
         let o = dome_at(-inner - 0.004, 0.021, yaw, radii, hz);
         let (fx, fy) = (Vec2::from_angle(yaw), Vec2::from_angle(yaw).perp());
-        let mut most = f32::MIN;
-        for i in 0..=600 {
-            for j in 0..=600 {
-                let a = inner + hand.outer_reach * i as f32 / 600.0;
-                let c = hand.outer_half_width * (2.0 * j as f32 / 600.0 - 1.0);
-                let d = Vec2::new(-a, c) - o.position.truncate();
-                let q = (d.dot(fx) / radii.x).powi(2) + (d.dot(fy) / radii.y).powi(2);
-                if q <= 1.0 {
-                    most = most.max(hz + hz * (1.0 - q).sqrt() - (lowest + k * (a - inner)));
-                }
-            }
-        }
+        let most = f.most_on_grid(|p| {
+            let d = p - o.position.truncate();
+            let q = (d.dot(fx) / radii.x).powi(2) + (d.dot(fy) / radii.y).powi(2);
+            (q <= 1.0).then(|| hz + hz * (1.0 - q).sqrt())
+        });
         let turned = landing(o);
         assert!(most > 0.002 && (turned - most).abs() < 5e-5, "ellipsoid {turned} against {most} on the grid");
         // moved clear of the fingers' underside, neither is landed on
@@ -1015,12 +1050,9 @@ mod tests {
 
     #[test]
     fn a_lying_cylinder_under_a_finger_is_landed_on_as_deep_as_its_ridge_stands_over_the_underside() {
-        let hand = barrett();
-        let (opening, z) = (0.059, 0.045);
-        let (reach, inner) = (hand.reach_below_at(opening), 0.5 * opening);
-        let (lowest, k) = (z - reach, hand.outer_rise / hand.outer_reach);
-        let centre = Vec3::new(0.0, 0.0, z);
-        let landing = |o: ObservedObject| landing_depth(&Seen::new(&observation(vec![o])), &hand, centre, Vec2::X, opening, reach);
+        let f = UnderFinger::new();
+        let (inner, lowest, k) = (f.inner, f.lowest, f.k);
+        let landing = |o: ObservedObject| f.landing(o);
         let (r, l, a0) = (0.0175, 0.0175, inner + 0.02);
         // its axis across the finger: the circle of its section under the rising underside,
         // as a ball's (r sqrt(1 + k^2) - k (a0 - inner) over its centre)
@@ -1037,18 +1069,11 @@ mod tests {
         // stands over the underside at 600 x 600 points of the finger's strip
         let (yaw, x, y) = (30f32.to_radians(), -inner - 0.006, 0.02);
         let axis = Vec2::from_angle(yaw);
-        let mut most = f32::MIN;
-        for i in 0..=600 {
-            for j in 0..=600 {
-                let a = inner + hand.outer_reach * i as f32 / 600.0;
-                let c = hand.outer_half_width * (2.0 * j as f32 / 600.0 - 1.0);
-                let d = Vec2::new(-a, c) - Vec2::new(x, y);
-                let (s, w) = (d.dot(axis), d.perp_dot(axis));
-                if s.abs() <= l && w.abs() <= r {
-                    most = most.max(r + (r * r - w * w).sqrt() - (lowest + k * (a - inner)));
-                }
-            }
-        }
+        let most = f.most_on_grid(|p| {
+            let d = p - Vec2::new(x, y);
+            let (s, w) = (d.dot(axis), d.perp_dot(axis));
+            (s.abs() <= l && w.abs() <= r).then(|| r + (r * r - w * w).sqrt())
+        });
         let turned = landing(lying_cylinder_at(x, y, yaw, r, l));
         assert!(most > 0.002 && (turned - most).abs() < 5e-5, "turned: {turned} against {most} on the grid");
         // standing, its top is flat
