@@ -437,8 +437,7 @@ fn a_descent_stopped_short_comes_down_again_elsewhere() {
 /// the default 30-object piles: over these 40 trials, with one descent and with the default
 /// three, cubes held exactly two in 18 and 28 when written, lying cylinders in 15 and 19.
 /// Balls did too (22 and 31) until the planner measured a ball's landing on its cap rather
-/// than its top (`Crown::Dome`): since, no first descent stops short and both take
-/// 40.
+/// than its top (`Crown::Dome`): since, no first descent stops short and both take 40.
 #[test]
 fn a_parallel_gripper_takes_more_pairs_from_a_pile_when_it_comes_down_again() {
     let ctx = TrialContext::new();

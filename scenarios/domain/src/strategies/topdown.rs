@@ -232,18 +232,16 @@ fn landing_depth(seen: &Seen, hand: &HandEnvelope, centre: Vec3, axis: Vec2, ope
             if !(in_zone && side) {
                 return None;
             }
-            if o.crown == Crown::Flat {
+            let Some(section) = CrownSection::of(o, frame, axis * signed_along.signum(), across, d.dot(across), width) else {
                 return Some(o.top() - underside(near));
-            }
+            };
             // a curved top under the finger: the most it stands above the underside at steps
             // along the finger, each across the finger where the top stands highest
-            let out = axis * signed_along.signum();
             let (lo, hi) = (near, (along + r_along).min(inner + hand.outer_reach));
-            let section = crown_section(o, frame, out, across, d.dot(across), width);
             (0..=CROWN_SAMPLES)
                 .filter_map(|i| {
                     let a = lo + (hi - lo) * i as f32 / CROWN_SAMPLES as f32;
-                    section(a - along).map(|h| h - underside(a))
+                    section.height(a - along).map(|h| h - underside(a))
                 })
                 .reduce(f32::max)
         })
@@ -254,32 +252,56 @@ fn landing_depth(seen: &Seen, hand: &HandEnvelope, centre: Vec3, axis: Vec2, ope
 /// apart at the most over a 35 mm ball, where its height differs by 0.02 mm from its top
 const CROWN_SAMPLES: usize = 24;
 
-/// The highest a curved top (`o.crown`, not `Flat`) stands across a finger: given how far out
-/// along the finger (unit `out`) from the object's centre, its height at the point across the
-/// finger (unit `across`, the finger `width` either side of the closing axis, the object's
-/// centre `c0` across it) where it stands highest, `None` where it reaches no point of the
-/// finger [m]. `frame` is its footprint frame's x axis.
-fn crown_section(o: &ObservedObject, frame: Vec2, out: Vec2, across: Vec2, c0: f32, width: f32) -> impl Fn(f32) -> Option<f32> + '_ {
-    // the point across is a clamped line through where the top stands highest at each step
-    // out: the footprint ellipse's nearest points to the centre for a dome, the ridge's axis
-    // (within its ends) for a ridge
-    let (side, dome) = (frame.perp(), o.crown == Crown::Dome);
-    let (au, av) = (out.dot(frame) / o.footprint.x, out.dot(side) / o.footprint.y);
-    let (cu, cv) = (across.dot(frame) / o.footprint.x, across.dot(side) / o.footprint.y);
-    let dome_slope = (au * cu + av * cv) / (cu * cu + cv * cv);
-    move |da: f32| {
-        let cap = |q: f32| (q <= 1.0).then(|| o.position.z + o.half_extents.z * (1.0 - q).sqrt());
+/// A curved top (`ObservedObject::crown`) as one finger passes over it, with what does not
+/// change along the finger worked out once: `height` gives, at each step out along the
+/// finger, the highest the top stands across it.
+enum CrownSection<'o> {
+    /// the point across is where the footprint ellipse's line of points nearest the centre
+    /// (moving `slope` across per unit out) meets the finger; `out` and `across` are the
+    /// finger's directions in footprint-ellipse units (u, v per metre)
+    Dome { o: &'o ObservedObject, out: Vec2, across: Vec2, slope: f32, c0: f32, width: f32 },
+    /// the point across is on the ridge's axis, within its ends; `out` and `across` are the
+    /// finger's directions in the ridge's frame (along its axis, across it)
+    Ridge { o: &'o ObservedObject, out: Vec2, across: Vec2, half_length: f32, radius: f32, c0: f32, width: f32 },
+}
+
+impl<'o> CrownSection<'o> {
+    /// The section of `o` (its footprint frame's x axis `frame`) under a finger pointing out
+    /// along the unit `out`, `width` either side of the closing axis (the unit `across`), `o`'s
+    /// centre `c0` across it; `None` for a flat top.
+    fn of(o: &'o ObservedObject, frame: Vec2, out: Vec2, across: Vec2, c0: f32, width: f32) -> Option<Self> {
         match o.crown {
+            Crown::Flat => None,
+            Crown::Dome => {
+                let in_ellipse = |v: Vec2| Vec2::new(v.dot(frame) / o.footprint.x, frame.perp_dot(v) / o.footprint.y);
+                let (out, across) = (in_ellipse(out), in_ellipse(across));
+                Some(CrownSection::Dome { o, out, across, slope: out.dot(across) / across.length_squared(), c0, width })
+            }
             Crown::Ridge { along, half_length, radius } => {
-                // its ends taken a micrometre long, so that a finger's first step, at the
-                // near end, is not lost to rounding
-                let half_length = half_length + 1e-6;
-                let (sd, wd) = (across.dot(along), across.perp_dot(along));
-                let (s_out, w_out) = (da * out.dot(along), da * out.perp_dot(along));
+                let in_ridge = |v: Vec2| Vec2::new(v.dot(along), v.perp_dot(along));
+                // its ends taken a micrometre long, so that a finger's first step, at the near
+                // end, is not lost to rounding
+                Some(CrownSection::Ridge { o, out: in_ridge(out), across: in_ridge(across), half_length: half_length + 1e-6, radius, c0, width })
+            }
+        }
+    }
+
+    /// The top's height at the point across the finger where it stands highest, `da` out
+    /// along the finger from the object's centre; `None` where it reaches no point of the
+    /// finger [m].
+    fn height(&self, da: f32) -> Option<f32> {
+        let cap = |o: &ObservedObject, q: f32| (q <= 1.0).then(|| o.position.z + o.half_extents.z * (1.0 - q).sqrt());
+        match *self {
+            CrownSection::Dome { o, out, across, slope, c0, width } => {
+                let c = (c0 - slope * da).clamp(-width, width);
+                cap(o, (out * da + across * (c - c0)).length_squared())
+            }
+            CrownSection::Ridge { o, out, across, half_length, radius, c0, width } => {
+                let (s_out, w_out) = (da * out.x, da * out.y);
                 // across the finger, the stretch within the ridge's ends
                 let (mut lo, mut hi) = (-width, width);
-                if sd.abs() > 1e-6 {
-                    let (e1, e2) = (c0 - (half_length + s_out) / sd, c0 + (half_length - s_out) / sd);
+                if across.x.abs() > 1e-6 {
+                    let (e1, e2) = (c0 - (half_length + s_out) / across.x, c0 + (half_length - s_out) / across.x);
                     (lo, hi) = (lo.max(e1.min(e2)), hi.min(e1.max(e2)));
                 } else if s_out.abs() > half_length {
                     return None;
@@ -287,15 +309,9 @@ fn crown_section(o: &ObservedObject, frame: Vec2, out: Vec2, across: Vec2, c0: f
                 if lo > hi {
                     return None;
                 }
-                let c = if wd.abs() > 1e-6 { c0 - w_out / wd } else { c0 }.clamp(lo, hi);
-                cap(((w_out + wd * (c - c0)) / radius).powi(2))
+                let c = if across.y.abs() > 1e-6 { c0 - w_out / across.y } else { c0 }.clamp(lo, hi);
+                cap(o, ((w_out + across.y * (c - c0)) / radius).powi(2))
             }
-            _ if dome => {
-                let c = (c0 - dome_slope * da).clamp(-width, width);
-                let (u, v) = (au * da + cu * (c - c0), av * da + cv * (c - c0));
-                cap(u * u + v * v)
-            }
-            _ => None,
         }
     }
 }
