@@ -79,12 +79,18 @@ impl BroadPhase {
             let i = i as usize;
             let (lo_i, hi_i) = (self.lower[i], self.upper[i]);
             let active_i = is_active(model, state, i);
+            let group_i = model.body_group[i];
             for &(start, j) in &self.order[k + 1..] {
                 if start > hi_i.x {
                     break;
                 }
                 let j = j as usize;
                 if !active_i && !is_active(model, state, j) {
+                    continue;
+                }
+                // a hand's links overlap one another along x and never collide: rejected here
+                // before their boxes are compared, they were most of the sweep's tests
+                if group_i != 0 && group_i == model.body_group[j] {
                     continue;
                 }
                 let (lo_j, hi_j) = (self.lower[j], self.upper[j]);

@@ -46,9 +46,9 @@ pub struct JointConstraint {
     /// world rotation of each joint frame at the start of the step
     pub frame_a: Quat,
     pub frame_b: Quat,
-    /// inverse of the point block's K
+    /// inverse of the point block's K (zero for a prismatic joint, which does not lock it)
     pub point_mass: Mat3,
-    /// inverse of the angular block's K
+    /// inverse of the angular block's K (zero for a revolute joint, which locks two rows of it)
     pub angular_mass: Mat3,
     /// effective mass along the axis [kg or kg m^2]
     pub axis_mass: f32,
@@ -62,6 +62,10 @@ pub struct JointConstraint {
     pub motor: MotorCommand,
     pub limits: Option<(f32, f32)>,
     pub impulses: JointImpulses,
+    /// whether an impulse changes a's (b's) velocity: not for a body of zero inverse mass and
+    /// inertia (kinematic, or fixed this step), whose updates are skipped
+    pub a_responds: bool,
+    pub b_responds: bool,
 }
 
 /// Where a joint stands inside a sub-step.
@@ -136,10 +140,14 @@ impl Row {
     }
     #[inline(always)]
     fn apply(&self, j: &JointConstraint, ba: &mut BodyState, bb: &mut BodyState, impulse: f32) {
-        ba.v -= j.ma * impulse * self.u;
-        ba.w -= j.ia * (impulse * self.ang_a);
-        bb.v += j.mb * impulse * self.u;
-        bb.w += j.ib * (impulse * self.ang_b);
+        if j.a_responds {
+            ba.v -= j.ma * impulse * self.u;
+            ba.w -= j.ia * (impulse * self.ang_a);
+        }
+        if j.b_responds {
+            bb.v += j.mb * impulse * self.u;
+            bb.w += j.ib * (impulse * self.ang_b);
+        }
     }
 }
 
@@ -186,7 +194,24 @@ pub fn prepare(
     let (qa, qb) = (rotations[a], rotations[b]);
     let r_a = qa * (def.frame_a.position - model.body_local_com[a]);
     let r_b = qb * (def.frame_b.position - model.body_local_com[b]);
-    let point_k = Mat3::from_diagonal(Vec3::splat(ma + mb)) - skew(r_a) * ia * skew(r_a) - skew(r_b) * ib * skew(r_b);
+    // each kind reads one of the two blocks (revolute the point's, prismatic the orientation's,
+    // fixed both): the other is not worked out. A side of zero inverse inertia (the palm of a
+    // hand's first joints) adds nothing to the point's block, and is left out of its sum
+    let locks_point = def.kind != JointKind::Prismatic;
+    let locks_orientation = def.kind != JointKind::Revolute;
+    let point_mass = if locks_point {
+        let mut k = Mat3::from_diagonal(Vec3::splat(ma + mb));
+        if ia != Mat3::ZERO {
+            k -= skew(r_a) * ia * skew(r_a);
+        }
+        if ib != Mat3::ZERO {
+            k -= skew(r_b) * ib * skew(r_b);
+        }
+        invert_or_zero(k)
+    } else {
+        Mat3::ZERO
+    };
+    let angular_mass = if locks_orientation { invert_or_zero(ia + ib) } else { Mat3::ZERO };
     let mut j = JointConstraint {
         joint: index as u32,
         kind: def.kind,
@@ -201,8 +226,8 @@ pub fn prepare(
         delta_center: centers[b] - centers[a],
         frame_a: qa * def.frame_a.rotation,
         frame_b: qb * def.frame_b.rotation,
-        point_mass: invert_or_zero(point_k),
-        angular_mass: invert_or_zero(ia + ib),
+        point_mass,
+        angular_mass,
         axis_mass: 0.0,
         cross_mass: [0.0; 2],
         soft,
@@ -213,6 +238,8 @@ pub fn prepare(
         motor,
         limits: def.limits,
         impulses,
+        a_responds: ma != 0.0 || ia != Mat3::ZERO,
+        b_responds: mb != 0.0 || ib != Mat3::ZERO,
     };
     let fixed = BodyState::FIXED;
     let pose = current(&j, &fixed, &fixed);
@@ -243,11 +270,15 @@ pub fn warm_start(joints: &[JointConstraint], bodies: &mut [BodyState]) {
         let pose = current(j, ba, bb);
         let imp = &j.impulses;
         // locking impulses are stored in world axes; a prismatic joint's act at b's anchor
-        let lever_a = if j.kind == JointKind::Prismatic { pose.r_a + pose.separation } else { pose.r_a };
-        ba.v -= j.ma * imp.linear;
-        ba.w -= j.ia * (lever_a.cross(imp.linear) + imp.angular);
-        bb.v += j.mb * imp.linear;
-        bb.w += j.ib * (pose.r_b.cross(imp.linear) + imp.angular);
+        if j.a_responds {
+            let lever_a = if j.kind == JointKind::Prismatic { pose.r_a + pose.separation } else { pose.r_a };
+            ba.v -= j.ma * imp.linear;
+            ba.w -= j.ia * (lever_a.cross(imp.linear) + imp.angular);
+        }
+        if j.b_responds {
+            bb.v += j.mb * imp.linear;
+            bb.w += j.ib * (pose.r_b.cross(imp.linear) + imp.angular);
+        }
         let axial = imp.motor + imp.spring + imp.lower - imp.upper;
         axis_row(j.kind, &pose).apply(j, ba, bb, axial);
     }
@@ -310,7 +341,10 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                 let impulse = -j.axis_mass * mass_scale * (rate + bias) - impulse_scale * old;
                 *acc = max(old + impulse, 0.0);
                 let delta = *acc - old;
-                row.apply(j, ba, bb, sign * delta);
+                // a limit not reached pushes nothing: most joints, most of the time
+                if delta != 0.0 {
+                    row.apply(j, ba, bb, sign * delta);
+                }
             }
         }
 
@@ -342,8 +376,12 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                 let old = j.impulses.angular;
                 let impulse = -(j.angular_mass * (mass_scale * (rate + bias_rate * error))) - impulse_scale * old;
                 j.impulses.angular = old + impulse;
-                ba.w -= j.ia * impulse;
-                bb.w += j.ib * impulse;
+                if j.a_responds {
+                    ba.w -= j.ia * impulse;
+                }
+                if j.b_responds {
+                    bb.w += j.ib * impulse;
+                }
             }
         }
 
@@ -354,10 +392,14 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                 let old = j.impulses.linear;
                 let impulse = -(j.point_mass * (mass_scale * (rate + bias_rate * pose.separation))) - impulse_scale * old;
                 j.impulses.linear = old + impulse;
-                ba.v -= j.ma * impulse;
-                ba.w -= j.ia * pose.r_a.cross(impulse);
-                bb.v += j.mb * impulse;
-                bb.w += j.ib * pose.r_b.cross(impulse);
+                if j.a_responds {
+                    ba.v -= j.ma * impulse;
+                    ba.w -= j.ia * pose.r_a.cross(impulse);
+                }
+                if j.b_responds {
+                    bb.v += j.mb * impulse;
+                    bb.w += j.ib * pose.r_b.cross(impulse);
+                }
             }
             JointKind::Prismatic => {
                 let (t1, t2) = cross_axes(&pose);
