@@ -16,8 +16,13 @@
 //! Positions inside a sub-step come from the bodies' dp and dq since the step began, as for
 //! contacts; the anchors are rotated exactly (joints are few). The locking constraints are
 //! soft at `Settings::joint_hertz` and relaxed without bias like the contacts.
+//!
+//! The rows are worked in SIMD vectors (`Vec3A`, `Mat3A`), which round every lane as the
+//! scalar `Vec3` and `Mat3` do (the same products and sums in the same order), so the results
+//! are those of scalar arithmetic to the bit; in scalar vectors the hands' joints spent two
+//! fifths of their instructions moving components between registers.
 
-use glam::{Mat3, Quat, Vec3};
+use glam::{Mat3, Mat3A, Quat, Vec3, Vec3A};
 
 use super::lanes::{max, min};
 use super::pair_mut;
@@ -36,20 +41,20 @@ pub struct JointConstraint {
     pub b: u32,
     pub ma: f32,
     pub mb: f32,
-    pub ia: Mat3,
-    pub ib: Mat3,
+    pub ia: Mat3A,
+    pub ib: Mat3A,
     /// anchors relative to the centres of mass at the start of the step, world [m]
-    pub r_a: Vec3,
-    pub r_b: Vec3,
+    pub r_a: Vec3A,
+    pub r_b: Vec3A,
     /// c_b - c_a at the start of the step [m]
-    pub delta_center: Vec3,
+    pub delta_center: Vec3A,
     /// world rotation of each joint frame at the start of the step
     pub frame_a: Quat,
     pub frame_b: Quat,
     /// inverse of the point block's K (zero for a prismatic joint, which does not lock it)
-    pub point_mass: Mat3,
+    pub point_mass: Mat3A,
     /// inverse of the angular block's K (zero for a revolute joint, which locks two rows of it)
-    pub angular_mass: Mat3,
+    pub angular_mass: Mat3A,
     /// effective mass along the axis [kg or kg m^2]
     pub axis_mass: f32,
     /// effective masses of the two rows across the axis
@@ -70,11 +75,11 @@ pub struct JointConstraint {
 
 /// Where a joint stands inside a sub-step.
 struct Pose {
-    r_a: Vec3,
-    r_b: Vec3,
+    r_a: Vec3A,
+    r_b: Vec3A,
     /// anchor b minus anchor a [m]
-    separation: Vec3,
-    axis: Vec3,
+    separation: Vec3A,
+    axis: Vec3A,
     frame_a: Quat,
     frame_b: Quat,
 }
@@ -82,10 +87,28 @@ struct Pose {
 fn current(j: &JointConstraint, ba: &BodyState, bb: &BodyState) -> Pose {
     let r_a = ba.dq * j.r_a;
     let r_b = bb.dq * j.r_b;
-    let separation = j.delta_center + (bb.dp - ba.dp) + r_b - r_a;
+    let separation = j.delta_center + (Vec3A::from(bb.dp) - Vec3A::from(ba.dp)) + r_b - r_a;
     let frame_a = ba.dq * j.frame_a;
     let frame_b = bb.dq * j.frame_b;
-    Pose { r_a, r_b, separation, axis: frame_a * Vec3::Z, frame_a, frame_b }
+    Pose { r_a, r_b, separation, axis: frame_a * Vec3A::Z, frame_a, frame_b }
+}
+
+/// A body's velocities as the rows read and change them [m/s, rad/s].
+struct Velocities {
+    v: Vec3A,
+    w: Vec3A,
+}
+
+impl Velocities {
+    #[inline(always)]
+    fn of(body: &BodyState) -> Velocities {
+        Velocities { v: body.v.into(), w: body.w.into() }
+    }
+    #[inline(always)]
+    fn store(&self, body: &mut BodyState) {
+        body.v = self.v.into();
+        body.w = self.w.into();
+    }
 }
 
 /// The two directions across the joint axis that the locks act along: frame a's own x and
@@ -94,8 +117,8 @@ fn current(j: &JointConstraint, ba: &BodyState, bb: &BodyState) -> Pose {
 /// (`any_orthonormal_pair`) jumps where the axis crosses a coordinate plane, so a hinge axis
 /// turning in the horizontal plane (a spinning palm) swapped its rows' masses between the
 /// directions, and a thin link, whose masses differ ninefold across its axes, blew up.
-fn cross_axes(pose: &Pose) -> (Vec3, Vec3) {
-    (pose.frame_a * Vec3::X, pose.frame_a * Vec3::Y)
+fn cross_axes(pose: &Pose) -> (Vec3A, Vec3A) {
+    (pose.frame_a * Vec3A::X, pose.frame_a * Vec3A::Y)
 }
 
 /// Joint coordinate q: twist angle about frame a's z, or the slide along it.
@@ -114,16 +137,16 @@ fn coordinate(kind: JointKind, pose: &Pose) -> f32 {
 /// A row of the Jacobian on the two bodies: rate = u . (v_b - v_a) + ang_b . w_b - ang_a . w_a.
 #[derive(Copy, Clone)]
 struct Row {
-    u: Vec3,
-    ang_a: Vec3,
-    ang_b: Vec3,
+    u: Vec3A,
+    ang_a: Vec3A,
+    ang_b: Vec3A,
 }
 
 impl Row {
-    fn angular(axis: Vec3) -> Row {
-        Row { u: Vec3::ZERO, ang_a: axis, ang_b: axis }
+    fn angular(axis: Vec3A) -> Row {
+        Row { u: Vec3A::ZERO, ang_a: axis, ang_b: axis }
     }
-    fn linear(u: Vec3, r_a: Vec3, r_b: Vec3) -> Row {
+    fn linear(u: Vec3A, r_a: Vec3A, r_b: Vec3A) -> Row {
         Row { u, ang_a: r_a.cross(u), ang_b: r_b.cross(u) }
     }
     fn mass(&self, j: &JointConstraint) -> f32 {
@@ -135,11 +158,11 @@ impl Row {
         }
     }
     #[inline(always)]
-    fn rate(&self, ba: &BodyState, bb: &BodyState) -> f32 {
+    fn rate(&self, ba: &Velocities, bb: &Velocities) -> f32 {
         self.u.dot(bb.v - ba.v) + self.ang_b.dot(bb.w) - self.ang_a.dot(ba.w)
     }
     #[inline(always)]
-    fn apply(&self, j: &JointConstraint, ba: &mut BodyState, bb: &mut BodyState, impulse: f32) {
+    fn apply(&self, j: &JointConstraint, ba: &mut Velocities, bb: &mut Velocities, impulse: f32) {
         if j.a_responds {
             ba.v -= j.ma * impulse * self.u;
             ba.w -= j.ia * (impulse * self.ang_a);
@@ -219,15 +242,15 @@ pub fn prepare(
         b: b as u32,
         ma,
         mb,
-        ia,
-        ib,
-        r_a,
-        r_b,
-        delta_center: centers[b] - centers[a],
+        ia: ia.into(),
+        ib: ib.into(),
+        r_a: r_a.into(),
+        r_b: r_b.into(),
+        delta_center: (centers[b] - centers[a]).into(),
         frame_a: qa * def.frame_a.rotation,
         frame_b: qb * def.frame_b.rotation,
-        point_mass,
-        angular_mass,
+        point_mass: point_mass.into(),
+        angular_mass: angular_mass.into(),
         axis_mass: 0.0,
         cross_mass: [0.0; 2],
         soft,
@@ -266,29 +289,35 @@ pub fn prepare(
 
 pub fn warm_start(joints: &[JointConstraint], bodies: &mut [BodyState]) {
     for j in joints {
-        let (ba, bb) = pair_mut(bodies, j.a as usize, j.b as usize);
-        let pose = current(j, ba, bb);
+        let (body_a, body_b) = pair_mut(bodies, j.a as usize, j.b as usize);
+        let pose = current(j, body_a, body_b);
+        let (mut ba, mut bb) = (Velocities::of(body_a), Velocities::of(body_b));
         let imp = &j.impulses;
+        let (linear, angular) = (Vec3A::from(imp.linear), Vec3A::from(imp.angular));
         // locking impulses are stored in world axes; a prismatic joint's act at b's anchor
         if j.a_responds {
             let lever_a = if j.kind == JointKind::Prismatic { pose.r_a + pose.separation } else { pose.r_a };
-            ba.v -= j.ma * imp.linear;
-            ba.w -= j.ia * (lever_a.cross(imp.linear) + imp.angular);
+            ba.v -= j.ma * linear;
+            ba.w -= j.ia * (lever_a.cross(linear) + angular);
         }
         if j.b_responds {
-            bb.v += j.mb * imp.linear;
-            bb.w += j.ib * (pose.r_b.cross(imp.linear) + imp.angular);
+            bb.v += j.mb * linear;
+            bb.w += j.ib * (pose.r_b.cross(linear) + angular);
         }
         let axial = imp.motor + imp.spring + imp.lower - imp.upper;
-        axis_row(j.kind, &pose).apply(j, ba, bb, axial);
+        axis_row(j.kind, &pose).apply(j, &mut ba, &mut bb, axial);
+        ba.store(body_a);
+        bb.store(body_b);
     }
 }
 
 pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut [BodyState], h: f32) {
     let inv_h = 1.0 / h;
     for j in joints.iter_mut() {
-        let (ba, bb) = pair_mut(bodies, j.a as usize, j.b as usize);
-        let pose = current(j, ba, bb);
+        let (body_a, body_b) = pair_mut(bodies, j.a as usize, j.b as usize);
+        let pose = current(j, body_a, body_b);
+        let (mut velocities_a, mut velocities_b) = (Velocities::of(body_a), Velocities::of(body_b));
+        let (ba, bb) = (&mut velocities_a, &mut velocities_b);
         let row = axis_row(j.kind, &pose);
         let q = coordinate(j.kind, &pose);
 
@@ -354,10 +383,10 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
         match j.kind {
             JointKind::Revolute => {
                 let za = pose.axis;
-                let zb = pose.frame_b * Vec3::Z;
+                let zb = pose.frame_b * Vec3A::Z;
                 let error = za.cross(zb);
                 let (t1, t2) = cross_axes(&pose);
-                let mut acc = j.impulses.angular;
+                let mut acc = Vec3A::from(j.impulses.angular);
                 for (t, mass) in [(t1, j.cross_mass[0]), (t2, j.cross_mass[1])] {
                     let row = Row::angular(t);
                     let old = acc.dot(t);
@@ -366,16 +395,16 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                     acc += impulse * t;
                 }
                 // the axis component is not locked
-                j.impulses.angular = acc - acc.dot(za) * za;
+                j.impulses.angular = (acc - acc.dot(za) * za).into();
             }
             JointKind::Prismatic | JointKind::Fixed => {
                 let rel = pose.frame_a.inverse() * pose.frame_b;
                 let rel = if rel.w < 0.0 { -rel } else { rel };
-                let error = pose.frame_a * (2.0 * Vec3::new(rel.x, rel.y, rel.z));
+                let error = pose.frame_a * (2.0 * Vec3A::new(rel.x, rel.y, rel.z));
                 let rate = bb.w - ba.w;
-                let old = j.impulses.angular;
+                let old = Vec3A::from(j.impulses.angular);
                 let impulse = -(j.angular_mass * (mass_scale * (rate + bias_rate * error))) - impulse_scale * old;
-                j.impulses.angular = old + impulse;
+                j.impulses.angular = (old + impulse).into();
                 if j.a_responds {
                     ba.w -= j.ia * impulse;
                 }
@@ -389,9 +418,9 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
         match j.kind {
             JointKind::Revolute | JointKind::Fixed => {
                 let rate = bb.v + bb.w.cross(pose.r_b) - ba.v - ba.w.cross(pose.r_a);
-                let old = j.impulses.linear;
+                let old = Vec3A::from(j.impulses.linear);
                 let impulse = -(j.point_mass * (mass_scale * (rate + bias_rate * pose.separation))) - impulse_scale * old;
-                j.impulses.linear = old + impulse;
+                j.impulses.linear = (old + impulse).into();
                 if j.a_responds {
                     ba.v -= j.ma * impulse;
                     ba.w -= j.ia * pose.r_a.cross(impulse);
@@ -403,7 +432,7 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
             }
             JointKind::Prismatic => {
                 let (t1, t2) = cross_axes(&pose);
-                let mut acc = j.impulses.linear;
+                let mut acc = Vec3A::from(j.impulses.linear);
                 for (t, mass) in [(t1, j.cross_mass[0]), (t2, j.cross_mass[1])] {
                     let row = Row::linear(t, pose.r_a + pose.separation, pose.r_b);
                     let old = acc.dot(t);
@@ -411,9 +440,11 @@ pub fn solve<const USE_BIAS: bool>(joints: &mut [JointConstraint], bodies: &mut 
                     row.apply(j, ba, bb, impulse);
                     acc += impulse * t;
                 }
-                j.impulses.linear = acc - acc.dot(pose.axis) * pose.axis;
+                j.impulses.linear = (acc - acc.dot(pose.axis) * pose.axis).into();
             }
         }
+        velocities_a.store(body_a);
+        velocities_b.store(body_b);
     }
 }
 
@@ -465,7 +496,7 @@ pub fn solve_couplings<const USE_BIAS: bool>(
                 }
             }
             k += m * u_sum.length_squared() + ang_sum.dot(inv_i * ang_sum);
-            let s = &bodies[body as usize];
+            let s = Velocities::of(&bodies[body as usize]);
             rate += u_sum.dot(s.v) + ang_sum.dot(s.w);
         }
         if k <= 0.0 {
@@ -479,9 +510,10 @@ pub fn solve_couplings<const USE_BIAS: bool>(
         c.impulse = min(max(old + impulse, -cap), cap);
         let delta = c.impulse - old;
         for &(body, u, ang, m, inv_i) in &pieces {
-            let s = &mut bodies[body as usize];
+            let mut s = Velocities::of(&bodies[body as usize]);
             s.v += m * delta * u;
             s.w += inv_i * (delta * ang);
+            s.store(&mut bodies[body as usize]);
         }
     }
 }
@@ -499,9 +531,10 @@ pub fn warm_start_couplings(couplings: &[CouplingConstraint], joints: &[JointCon
             (jd.b, -c.ratio * row_d.u, -c.ratio * row_d.ang_b, jd.mb, jd.ib),
         ];
         for &(body, u, ang, m, inv_i) in &pieces {
-            let s = &mut bodies[body as usize];
+            let mut s = Velocities::of(&bodies[body as usize]);
             s.v += m * c.impulse * u;
             s.w += inv_i * (c.impulse * ang);
+            s.store(&mut bodies[body as usize]);
         }
     }
 }
@@ -514,16 +547,16 @@ pub fn measure(model: &Model, index: usize, centers: &[Vec3], rotations: &[Quat]
     let r_a = qa * (def.frame_a.position - model.body_local_com[a]);
     let r_b = qb * (def.frame_b.position - model.body_local_com[b]);
     let pose = Pose {
-        r_a,
-        r_b,
-        separation: centers[b] + r_b - centers[a] - r_a,
-        axis: qa * def.frame_a.rotation * Vec3::Z,
+        r_a: r_a.into(),
+        r_b: r_b.into(),
+        separation: (centers[b] + r_b - centers[a] - r_a).into(),
+        axis: (qa * def.frame_a.rotation * Vec3::Z).into(),
         frame_a: qa * def.frame_a.rotation,
         frame_b: qb * def.frame_b.rotation,
     };
     let q = coordinate(def.kind, &pose);
-    let sa = BodyState::moving(velocities[a], angular[a], 0.0, 0);
-    let sb = BodyState::moving(velocities[b], angular[b], 0.0, 0);
+    let sa = Velocities { v: velocities[a].into(), w: angular[a].into() };
+    let sb = Velocities { v: velocities[b].into(), w: angular[b].into() };
     let rate = match def.kind {
         JointKind::Fixed => 0.0,
         kind => axis_row(kind, &pose).rate(&sa, &sb),
