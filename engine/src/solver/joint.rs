@@ -183,15 +183,15 @@ fn axis_row(kind: JointKind, pose: &Pose) -> Row {
     }
 }
 
-fn skew(r: Vec3) -> Mat3 {
-    Mat3::from_cols(Vec3::new(0.0, r.z, -r.y), Vec3::new(-r.z, 0.0, r.x), Vec3::new(r.y, -r.x, 0.0))
+fn skew(r: Vec3A) -> Mat3A {
+    Mat3A::from_cols(Vec3A::new(0.0, r.z, -r.y), Vec3A::new(-r.z, 0.0, r.x), Vec3A::new(r.y, -r.x, 0.0))
 }
 
-fn invert_or_zero(k: Mat3) -> Mat3 {
+fn invert_or_zero(k: Mat3A) -> Mat3A {
     if k.determinant().abs() > 1e-20 {
         k.inverse()
     } else {
-        Mat3::ZERO
+        Mat3A::ZERO
     }
 }
 
@@ -213,28 +213,28 @@ pub fn prepare(
     let def = &model.joints[index];
     let (a, b) = (def.body_a as usize, def.body_b as usize);
     let (ma, mb) = (bodies[a].inv_mass, bodies[b].inv_mass);
-    let (ia, ib) = (inv_inertia[a], inv_inertia[b]);
+    let (ia, ib) = (Mat3A::from(inv_inertia[a]), Mat3A::from(inv_inertia[b]));
     let (qa, qb) = (rotations[a], rotations[b]);
-    let r_a = qa * (def.frame_a.position - model.body_local_com[a]);
-    let r_b = qb * (def.frame_b.position - model.body_local_com[b]);
+    let r_a = Vec3A::from(qa * (def.frame_a.position - model.body_local_com[a]));
+    let r_b = Vec3A::from(qb * (def.frame_b.position - model.body_local_com[b]));
     // each kind reads one of the two blocks (revolute the point's, prismatic the orientation's,
     // fixed both): the other is not worked out. A side of zero inverse inertia (the palm of a
     // hand's first joints) adds nothing to the point's block, and is left out of its sum
     let locks_point = def.kind != JointKind::Prismatic;
     let locks_orientation = def.kind != JointKind::Revolute;
     let point_mass = if locks_point {
-        let mut k = Mat3::from_diagonal(Vec3::splat(ma + mb));
-        if ia != Mat3::ZERO {
+        let mut k = Mat3A::from_diagonal(Vec3::splat(ma + mb));
+        if ia != Mat3A::ZERO {
             k -= skew(r_a) * ia * skew(r_a);
         }
-        if ib != Mat3::ZERO {
+        if ib != Mat3A::ZERO {
             k -= skew(r_b) * ib * skew(r_b);
         }
         invert_or_zero(k)
     } else {
-        Mat3::ZERO
+        Mat3A::ZERO
     };
-    let angular_mass = if locks_orientation { invert_or_zero(ia + ib) } else { Mat3::ZERO };
+    let angular_mass = if locks_orientation { invert_or_zero(ia + ib) } else { Mat3A::ZERO };
     let mut j = JointConstraint {
         joint: index as u32,
         kind: def.kind,
@@ -242,15 +242,15 @@ pub fn prepare(
         b: b as u32,
         ma,
         mb,
-        ia: ia.into(),
-        ib: ib.into(),
-        r_a: r_a.into(),
-        r_b: r_b.into(),
+        ia,
+        ib,
+        r_a,
+        r_b,
         delta_center: (centers[b] - centers[a]).into(),
         frame_a: qa * def.frame_a.rotation,
         frame_b: qb * def.frame_b.rotation,
-        point_mass: point_mass.into(),
-        angular_mass: angular_mass.into(),
+        point_mass,
+        angular_mass,
         axis_mass: 0.0,
         cross_mass: [0.0; 2],
         soft,
@@ -261,8 +261,8 @@ pub fn prepare(
         motor,
         limits: def.limits,
         impulses,
-        a_responds: ma != 0.0 || ia != Mat3::ZERO,
-        b_responds: mb != 0.0 || ib != Mat3::ZERO,
+        a_responds: ma != 0.0 || ia != Mat3A::ZERO,
+        b_responds: mb != 0.0 || ib != Mat3A::ZERO,
     };
     let fixed = BodyState::FIXED;
     let pose = current(&j, &fixed, &fixed);

@@ -1,7 +1,7 @@
 //! Integration stages over the hot body records: velocities from gravity, positions from
 //! velocities (symplectic Euler per sub-step), and the final write of poses into the state.
 
-use glam::{Mat3, Quat, Vec3};
+use glam::{Mat3A, Quat, Vec3, Vec3A};
 
 use crate::state::{BodyState, State};
 
@@ -30,8 +30,9 @@ pub fn integrate_velocities(bodies: &mut [BodyState], gravity: Vec3, h: f32) {
 /// keeps the angular momentum of a free body to within a fraction of a percent over seconds.
 /// Without the term at all, w stays fixed in the world while the inertia turns with the body,
 /// so neither the momentum nor the energy is kept. Done once per step, before the sub-steps;
-/// `rotation` is the body frame in the world, `inertia` the body-frame inertia tensor.
-pub fn gyroscopic(rotation: Mat3, inertia: Mat3, w: Vec3, h: f32) -> Vec3 {
+/// `rotation` is the body frame in the world, `inertia` the body-frame inertia tensor. In SIMD
+/// vectors, which round as the scalar ones do.
+pub fn gyroscopic(rotation: Mat3A, inertia: Mat3A, w: Vec3A, h: f32) -> Vec3A {
     let w_body = rotation.transpose() * w;
     let iw = inertia * w_body;
     let f = h * w_body.cross(iw);
@@ -44,8 +45,8 @@ pub fn gyroscopic(rotation: Mat3, inertia: Mat3, w: Vec3, h: f32) -> Vec3 {
 }
 
 /// The matrix of v x (the cross product with v, from the left).
-fn skew(v: Vec3) -> Mat3 {
-    Mat3::from_cols(Vec3::new(0.0, v.z, -v.y), Vec3::new(-v.z, 0.0, v.x), Vec3::new(v.y, -v.x, 0.0))
+fn skew(v: Vec3A) -> Mat3A {
+    Mat3A::from_cols(Vec3A::new(0.0, v.z, -v.y), Vec3A::new(-v.z, 0.0, v.x), Vec3A::new(v.y, -v.x, 0.0))
 }
 
 /// Largest rotation a dynamic body may take in one step [rad]. The contacts are found and

@@ -25,7 +25,7 @@ pub use sleep::Islands;
 
 use std::time::Instant;
 
-use glam::{Mat3, Vec3};
+use glam::{Mat3, Mat3A, Vec3};
 
 use crate::collide::{is_active, NarrowPhase};
 use crate::model::{BodyKind, Model};
@@ -355,11 +355,12 @@ fn prepare_bodies(model: &Model, state: &State, ws: &mut Workspace) {
                 (record, model.body_inv_inertia[i])
             }
             BodyKind::Dynamic if awake => {
-                let r = Mat3::from_quat(state.body_rotation[i]);
-                let inv_i = r * model.body_inv_inertia[i] * r.transpose();
-                let w = integrate::gyroscopic(r, model.body_inertia[i], state.body_angular_velocity[i], model.settings.dt);
-                let record = BodyState::moving(state.body_velocity[i], w, model.body_inv_mass[i], BodyState::MOTION_DYNAMIC);
-                (record, inv_i)
+                // in SIMD matrices, which round as the scalar ones do
+                let r = Mat3A::from_quat(state.body_rotation[i]);
+                let inv_i = r * Mat3A::from(model.body_inv_inertia[i]) * r.transpose();
+                let w = integrate::gyroscopic(r, model.body_inertia[i].into(), state.body_angular_velocity[i].into(), model.settings.dt);
+                let record = BodyState::moving(state.body_velocity[i], w.into(), model.body_inv_mass[i], BodyState::MOTION_DYNAMIC);
+                (record, inv_i.into())
             }
             BodyKind::Kinematic if awake => {
                 let record = BodyState::moving(state.body_velocity[i], state.body_angular_velocity[i], 0.0, BodyState::MOTION_KINEMATIC);
