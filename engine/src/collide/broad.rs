@@ -35,12 +35,17 @@ pub fn may_collide(model: &Model, a: usize, b: usize) -> bool {
     if !dynamic(a) && !dynamic(b) {
         return false;
     }
-    let (ga, gb) = (model.body_group[a], model.body_group[b]);
-    if ga != 0 && ga == gb {
+    if one_group(model, a, b) {
         return false;
     }
     let key = (a.min(b) as u32, a.max(b) as u32);
     model.jointed_pairs.binary_search(&key).is_err()
+}
+
+/// Whether two bodies belong to one group (a hand's links), whose members never collide.
+fn one_group(model: &Model, a: usize, b: usize) -> bool {
+    let group = model.body_group[a];
+    group != 0 && group == model.body_group[b]
 }
 
 impl BroadPhase {
@@ -79,7 +84,6 @@ impl BroadPhase {
             let i = i as usize;
             let (lo_i, hi_i) = (self.lower[i], self.upper[i]);
             let active_i = is_active(model, state, i);
-            let group_i = model.body_group[i];
             for &(start, j) in &self.order[k + 1..] {
                 if start > hi_i.x {
                     break;
@@ -90,7 +94,7 @@ impl BroadPhase {
                 }
                 // a hand's links overlap one another along x and never collide: rejected here
                 // before their boxes are compared, they were most of the sweep's tests
-                if group_i != 0 && group_i == model.body_group[j] {
+                if one_group(model, i, j) {
                     continue;
                 }
                 let (lo_j, hi_j) = (self.lower[j], self.upper[j]);

@@ -217,17 +217,18 @@ pub fn prepare(
     let (qa, qb) = (rotations[a], rotations[b]);
     let r_a = Vec3A::from(qa * (def.frame_a.position - model.body_local_com[a]));
     let r_b = Vec3A::from(qb * (def.frame_b.position - model.body_local_com[b]));
+    let (a_responds, b_responds) = (ma != 0.0 || ia != Mat3A::ZERO, mb != 0.0 || ib != Mat3A::ZERO);
     // each kind reads one of the two blocks (revolute the point's, prismatic the orientation's,
-    // fixed both): the other is not worked out. A side of zero inverse inertia (the palm of a
+    // fixed both): the other is not worked out. A side that does not respond (the palm of a
     // hand's first joints) adds nothing to the point's block, and is left out of its sum
     let locks_point = def.kind != JointKind::Prismatic;
     let locks_orientation = def.kind != JointKind::Revolute;
     let point_mass = if locks_point {
         let mut k = Mat3A::from_diagonal(Vec3::splat(ma + mb));
-        if ia != Mat3A::ZERO {
+        if a_responds {
             k -= skew(r_a) * ia * skew(r_a);
         }
-        if ib != Mat3A::ZERO {
+        if b_responds {
             k -= skew(r_b) * ib * skew(r_b);
         }
         invert_or_zero(k)
@@ -261,8 +262,8 @@ pub fn prepare(
         motor,
         limits: def.limits,
         impulses,
-        a_responds: ma != 0.0 || ia != Mat3A::ZERO,
-        b_responds: mb != 0.0 || ib != Mat3A::ZERO,
+        a_responds,
+        b_responds,
     };
     let fixed = BodyState::FIXED;
     let pose = current(&j, &fixed, &fixed);

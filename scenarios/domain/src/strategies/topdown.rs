@@ -255,48 +255,66 @@ const CROWN_SAMPLES: usize = 24;
 /// A curved top (`ObservedObject::crown`) as one finger passes over it, with what does not
 /// change along the finger worked out once: `height` gives, at each step out along the
 /// finger, the highest the top stands across it.
-enum CrownSection<'o> {
-    /// the point across is where the footprint ellipse's line of points nearest the centre
-    /// (moving `slope` across per unit out) meets the finger; `out` and `across` are the
-    /// finger's directions in footprint-ellipse units (u, v per metre)
-    Dome { o: &'o ObservedObject, out: Vec2, across: Vec2, slope: f32, c0: f32, width: f32 },
-    /// the point across is on the ridge's axis, within its ends; `out` and `across` are the
-    /// finger's directions in the ridge's frame (along its axis, across it)
-    Ridge { o: &'o ObservedObject, out: Vec2, across: Vec2, half_length: f32, radius: f32, c0: f32, width: f32 },
+struct CrownSection {
+    /// the object's centre height and its top's height above it [m]
+    centre_z: f32,
+    rise: f32,
+    /// the object's centre across the finger, and the finger's half width either side of the
+    /// closing axis [m]
+    c0: f32,
+    width: f32,
+    /// the finger's directions out along it and across it, in the curve's own frame
+    /// (`Curve`)
+    out: Vec2,
+    across: Vec2,
+    curve: Curve,
 }
 
-impl<'o> CrownSection<'o> {
+/// Where a curved top stands highest across a finger.
+enum Curve {
+    /// where the footprint ellipse's line of points nearest the centre (moving `slope` across
+    /// per unit out) meets the finger; the frame is the footprint ellipse's (u, v per metre)
+    Dome { slope: f32 },
+    /// on the ridge's axis, within its ends; the frame is the ridge's (along its axis, across
+    /// it)
+    Ridge { half_length: f32, radius: f32 },
+}
+
+impl CrownSection {
     /// The section of `o` (its footprint frame's x axis `frame`) under a finger pointing out
     /// along the unit `out`, `width` either side of the closing axis (the unit `across`), `o`'s
     /// centre `c0` across it; `None` for a flat top.
-    fn of(o: &'o ObservedObject, frame: Vec2, out: Vec2, across: Vec2, c0: f32, width: f32) -> Option<Self> {
-        match o.crown {
-            Crown::Flat => None,
+    fn of(o: &ObservedObject, frame: Vec2, out: Vec2, across: Vec2, c0: f32, width: f32) -> Option<Self> {
+        let ((out, across), curve) = match o.crown {
+            Crown::Flat => return None,
             Crown::Dome => {
                 let in_ellipse = |v: Vec2| Vec2::new(v.dot(frame) / o.footprint.x, frame.perp_dot(v) / o.footprint.y);
                 let (out, across) = (in_ellipse(out), in_ellipse(across));
-                Some(CrownSection::Dome { o, out, across, slope: out.dot(across) / across.length_squared(), c0, width })
+                ((out, across), Curve::Dome { slope: out.dot(across) / across.length_squared() })
             }
             Crown::Ridge { along, half_length, radius } => {
                 let in_ridge = |v: Vec2| Vec2::new(v.dot(along), v.perp_dot(along));
                 // its ends taken a micrometre long, so that a finger's first step, at the near
                 // end, is not lost to rounding
-                Some(CrownSection::Ridge { o, out: in_ridge(out), across: in_ridge(across), half_length: half_length + 1e-6, radius, c0, width })
+                ((in_ridge(out), in_ridge(across)), Curve::Ridge { half_length: half_length + 1e-6, radius })
             }
-        }
+        };
+        Some(CrownSection { centre_z: o.position.z, rise: o.half_extents.z, c0, width, out, across, curve })
     }
 
     /// The top's height at the point across the finger where it stands highest, `da` out
     /// along the finger from the object's centre; `None` where it reaches no point of the
     /// finger [m].
     fn height(&self, da: f32) -> Option<f32> {
-        let cap = |o: &ObservedObject, q: f32| (q <= 1.0).then(|| o.position.z + o.half_extents.z * (1.0 - q).sqrt());
-        match *self {
-            CrownSection::Dome { o, out, across, slope, c0, width } => {
+        let CrownSection { c0, width, out, across, .. } = *self;
+        // the cap's height at `q`, the point's squared distance from the centre in the curve's units
+        let cap = |q: f32| (q <= 1.0).then(|| self.centre_z + self.rise * (1.0 - q).sqrt());
+        match self.curve {
+            Curve::Dome { slope } => {
                 let c = (c0 - slope * da).clamp(-width, width);
-                cap(o, (out * da + across * (c - c0)).length_squared())
+                cap((out * da + across * (c - c0)).length_squared())
             }
-            CrownSection::Ridge { o, out, across, half_length, radius, c0, width } => {
+            Curve::Ridge { half_length, radius } => {
                 let (s_out, w_out) = (da * out.x, da * out.y);
                 // across the finger, the stretch within the ridge's ends
                 let (mut lo, mut hi) = (-width, width);
@@ -310,7 +328,7 @@ impl<'o> CrownSection<'o> {
                     return None;
                 }
                 let c = if across.y.abs() > 1e-6 { c0 - w_out / across.y } else { c0 }.clamp(lo, hi);
-                cap(o, ((w_out + across.y * (c - c0)) / radius).powi(2))
+                cap(((w_out + across.y * (c - c0)) / radius).powi(2))
             }
         }
     }
