@@ -281,6 +281,10 @@ pub struct RoundRecord {
     pub failure: RoundFailure,
     /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects)
     pub held: Vec<u32>,
+    /// of `held`, those over the floor of the bin the round carried them to (the target, or
+    /// the source when returning) once the hand let go and went home; 0 for OPO, which
+    /// carries nothing
+    pub delivered: u32,
     /// the TCP's height when the approach ended, against the planned `z` [m]
     pub grasp_depth: f64,
     /// the largest upward force the objects put on the hand during the descent [N]

@@ -30,6 +30,7 @@ fn round(p: u32, q: u32, t_opo: f64, t_transfer: f64) -> RoundRecord {
         returning: false,
         failure: if q == p { RoundFailure::None } else { RoundFailure::TooFew },
         held: (0..q).collect(),
+        delivered: if t_transfer > 0.0 { q } else { 0 },
         grasp_depth: 0.0,
         approach_force: 0.0,
         descents: 1,

@@ -558,3 +558,30 @@ fn a_trial_that_cannot_be_set_up_says_why_and_is_left_out_of_the_metrics() {
     let m = cell_metrics(&[r], None);
     assert_eq!((m.n_total, m.excluded), (0, 1));
 }
+
+/// A carried round records what arrived: of the objects held after its hold, those over the
+/// floor of the bin it carried them to. APT 3 from a 6-cube surface with the Robotiq: every
+/// round delivers at most what it held, and the target bin ends with what the rounds
+/// delivered there less what returning rounds took back; an OPO round carries nothing.
+#[test]
+fn a_carried_round_records_what_it_delivered() {
+    let ctx = TrialContext::new();
+    for trial in 0..3 {
+        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Apt, 3, trial);
+        s.params = TrialParams::of(&[SettingValue::NObjects(6)]);
+        let r = run(&ctx, &s);
+        assert_eq!(r.status, TrialStatus::Ok, "trial {trial}: {:?}", r.message);
+        assert!(r.round_records.iter().all(|round| round.delivered <= round.q), "trial {trial}: {:?}", r.round_records);
+        let delivered: u32 = r.round_records.iter().filter(|round| !round.returning).map(|round| round.delivered).sum();
+        let taken_back: u32 = r.round_records.iter().filter(|round| round.returning).map(|round| round.q).sum();
+        assert_eq!(
+            r.q,
+            delivered - taken_back,
+            "trial {trial}: {:?}",
+            r.round_records.iter().map(|round| (round.q, round.delivered, round.returning)).collect::<Vec<_>>()
+        );
+        assert!(delivered > 0, "trial {trial}");
+    }
+    let opo = run(&ctx, &spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Opo, 1, 0));
+    assert!(opo.round_records.iter().all(|round| round.delivered == 0 && round.q == 1), "{:?}", opo.round_records);
+}

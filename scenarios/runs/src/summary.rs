@@ -37,6 +37,7 @@ struct CellAcc {
     statuses: StatusCounts,
     /// rounds per failure mode, in `RoundFailure::ALL` order
     failures: [u64; RoundFailure::COUNT],
+    dropped_in_transfer: u64,
 }
 
 /// The summary of one cell: its metrics and what the table adds.
@@ -54,6 +55,9 @@ pub struct CellSummary {
     pub statuses: StatusCounts,
     /// the cell's rounds per failure mode, in `RoundFailure::ALL` order
     pub failures: [u64; RoundFailure::COUNT],
+    /// objects held after an APT or PTA round's hold that did not reach the bin it carried
+    /// them to, every round
+    pub dropped_in_transfer: u64,
 }
 
 /// A results directory, summarised.
@@ -87,7 +91,7 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
         finished += accumulate(&part, &plan, &mut accs)?;
     }
     for part in dataset::all_parts(dir, "rounds")? {
-        count_failures(&part, &mut accs)?;
+        count_rounds(&part, &plan, &mut accs)?;
     }
     let skipped: BTreeMap<&str, &str> = manifest.skipped.iter().map(|s| (s.cell.as_str(), s.reason.as_str())).collect();
 
@@ -124,6 +128,7 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
                 lost: a.lost,
                 statuses: a.statuses,
                 failures: a.failures,
+                dropped_in_transfer: a.dropped_in_transfer,
             }
         })
         .collect();
@@ -152,7 +157,8 @@ const TRIAL_COLUMNS_READ: [(&str, ColumnType); 16] = [
 ];
 
 /// The `rounds` columns the summary reads (`RoundRow`).
-const ROUND_COLUMNS_READ: [(&str, ColumnType); 2] = [("trial_id", ColumnType::UInt64), ("failure", ColumnType::Utf8)];
+const ROUND_COLUMNS_READ: [(&str, ColumnType); 4] =
+    [("trial_id", ColumnType::UInt64), ("failure", ColumnType::Utf8), ("q", ColumnType::UInt32), ("delivered", ColumnType::UInt32)];
 
 /// Adds one trials part to the accumulators; gives its row count.
 fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, SweepError> {
@@ -208,8 +214,9 @@ fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, Swe
     Ok(rows)
 }
 
-/// Adds one rounds part's failure modes to the accumulators.
-fn count_failures(path: &Path, accs: &mut [CellAcc]) -> Result<(), SweepError> {
+/// Adds one rounds part's failure modes, and what its carried rounds dropped on the way, to
+/// the accumulators.
+fn count_rounds(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<(), SweepError> {
     let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
     let file = File::open(path).map_err(|e| bad(&e))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
@@ -218,11 +225,17 @@ fn count_failures(path: &Path, accs: &mut [CellAcc]) -> Result<(), SweepError> {
         let b = batch.map_err(|e| bad(&e))?;
         let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
         let failure = col::<StringArray>(&b, "failure").map_err(|e| bad(&e))?;
+        let (q, delivered) = (col::<UInt32Array>(&b, "q").map_err(|e| bad(&e))?, col::<UInt32Array>(&b, "delivered").map_err(|e| bad(&e))?);
         for i in 0..b.num_rows() {
             let f = RoundFailure::from_name(failure.value(i)).ok_or_else(|| bad(&format!("unknown failure '{}'", failure.value(i))))?;
             let cell = (ids.value(i) / TRIAL_ID_STRIDE) as usize;
-            let a = accs.get_mut(cell).ok_or_else(|| bad(&format!("round of trial {} is not of the sweep in this directory", ids.value(i))))?;
+            let (Some(a), Some(c)) = (accs.get_mut(cell), plan.cells.get(cell)) else {
+                return Err(bad(&format!("round of trial {} is not of the sweep in this directory", ids.value(i))));
+            };
             a.failures[f as usize] += 1;
+            if c.key.protocol != Protocol::Opo {
+                a.dropped_in_transfer += q.value(i).saturating_sub(delivered.value(i)) as u64;
+            }
         }
     }
     Ok(())
@@ -308,6 +321,7 @@ pub fn write_summary_table(dir: &Path, summary: &Summary) -> Result<PathBuf, Swe
             failure_dropped_in_lift: f(RoundFailure::DroppedInLift),
             failure_dropped_in_hold: f(RoundFailure::DroppedInHold),
             failure_extra_objects: f(RoundFailure::ExtraObjects),
+            dropped_in_transfer: c.dropped_in_transfer,
             skip_reason: c.skip_reason.clone(),
         })?;
     }

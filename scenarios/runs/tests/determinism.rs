@@ -84,10 +84,15 @@ fn threads_shards_cache_evictions_and_lone_trials_give_identical_rows() {
     let trials = &reference.0;
     let n_objects: std::collections::BTreeMap<&str, u32> =
         trials.column("trial_id").into_iter().zip(trials.column("n_objects")).map(|(id, n)| (id, n.parse().unwrap())).collect();
+    let protocol: std::collections::BTreeMap<&str, &str> = trials.column("trial_id").into_iter().zip(trials.column("protocol")).collect();
     let rounds = &reference.1;
     let (ids, ps, qs, failures, held) = (rounds.column("trial_id"), rounds.column("p"), rounds.column("q"), rounds.column("failure"), rounds.column("held"));
+    let delivered = rounds.column("delivered");
     for i in 0..ids.len() {
         let (p, q): (u32, u32) = (ps[i].parse().unwrap(), qs[i].parse().unwrap());
+        // a carried round delivers at most what it held; an OPO round carries nothing
+        let arrived: u32 = delivered[i].parse().unwrap();
+        assert!(arrived <= q && (protocol[ids[i]] != "opo" || arrived == 0), "round {i} of a {} trial: q {q}, delivered {arrived}", protocol[ids[i]]);
         let objects: Vec<u32> = held[i].trim_matches(['[', ']']).split(", ").filter(|s| !s.is_empty()).map(|s| s.parse().unwrap()).collect();
         assert_eq!(objects.len() as u32, q, "round {i}: held {objects:?} against q = {q}");
         assert!(objects.iter().all(|&o| o < n_objects[ids[i]]), "round {i}: held {objects:?} of {} objects", n_objects[ids[i]]);

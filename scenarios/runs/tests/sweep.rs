@@ -279,6 +279,7 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
 
     let columns = ["protocol", "hand", "object", "scenario", "target", "variant"];
     let mut checked = 0;
+    let mut dropped_anywhere = 0;
     for (cell, records) in plan.cells.iter().zip(&by_cell) {
         let calibration = SopCalibration::from_records(&[sibling(cell, Protocol::Opo), sibling(cell, Protocol::Apt)].concat());
         let m = cell_metrics(records, Some(&calibration));
@@ -311,6 +312,14 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
             assert_eq!(summary.column(column)[row], float_cell(value), "{what}: summary {column} against scenarios::metrics ({value})");
         }
         assert_eq!(summary.column("n_used")[row], m.n_total.to_string(), "{what}");
+        // what the carried rounds held and did not deliver, every round of every trial
+        let dropped: u64 = if cell.key.protocol == Protocol::Opo {
+            0
+        } else {
+            records.iter().flat_map(|r| &r.round_records).map(|round| (round.q - round.delivered) as u64).sum()
+        };
+        assert_eq!(summary.column("dropped_in_transfer")[row], format!("{dropped:020}"), "{what}");
+        dropped_anywhere += dropped;
 
         // and by hand: OSR = successes / N, CGPU_s = mean rounds / k (k = target, PTA n_objects)
         let used: Vec<&TrialRecord> = records.iter().filter(|r| scenarios::metrics::counts(r)).collect();
@@ -325,6 +334,7 @@ fn the_summary_rows_are_the_metrics_of_the_records() {
     }
     assert_eq!(checked, plan.cells.len());
     assert!(checked > 20, "{checked} cells");
+    assert!(dropped_anywhere > 0, "the fake runner's carried rounds drop objects now and then");
 }
 
 /// `mog report` warns for every cell that leaves more than 1 % of its trials out of the

@@ -495,6 +495,7 @@ fn run_transfers(
         let to_centre = if outcome.held.is_empty() { from.centre } else { drop_spot(to, round) };
         outcome.record.t_transfer = transfer(world, to_centre, to.wall_height.max(from.wall_height), home)?;
         outcome.record.returning = returning;
+        outcome.record.delivered = world.bodies_in(&outcome.held, to);
         if outcome.held.is_empty() {
             // where the hand closed, not where the round's first descent came down
             missed.push(outcome.closed_at);

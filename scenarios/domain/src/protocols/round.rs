@@ -192,6 +192,7 @@ pub fn opo_round(
         approach_force: descent.force as f64,
         descents: descended_at.len() as u32,
         held: stages.after_hold,
+        delivered: 0,
         plan_x: unperturbed.position.x as f64,
         plan_y: unperturbed.position.y as f64,
         plan_yaw: wrapped(unperturbed.yaw),

@@ -425,6 +425,11 @@ impl<'a> TrialWorld<'a> {
     /// How many of the scene's objects are in `bin`: over its floor, at any height (a round
     /// counts with the hand empty, and an object resting on others may stand above the rim).
     pub fn objects_in(&self, bin: &crate::scenes::BinDef) -> u32 {
-        self.objects().iter().filter(|&&b| bin.over_floor(self.state.body_position(self.model(), b))).count() as u32
+        self.bodies_in(self.objects(), bin)
+    }
+
+    /// How many of `bodies` are over `bin`'s floor, at any height.
+    pub fn bodies_in(&self, bodies: &[BodyId], bin: &crate::scenes::BinDef) -> u32 {
+        bodies.iter().filter(|&&b| bin.over_floor(self.state.body_position(self.model(), b))).count() as u32
     }
 }

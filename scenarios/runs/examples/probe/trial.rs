@@ -45,7 +45,7 @@ pub fn run(a: &[String], flags: &Flags) {
         );
         for rr in &r.round_records {
             println!(
-                "   round {} p {} q {} ta {:.2} tg {:.2} tl {:.2} tt {:.2} at ({:.3},{:.3},{:.3}) yaw {:.2} open {:.3} feas {} {:?} depth {:.3} push {:.0}N",
+                "   round {} p {} q {} ta {:.2} tg {:.2} tl {:.2} tt {:.2} at ({:.3},{:.3},{:.3}) yaw {:.2} open {:.3} feas {} {:?} depth {:.3} push {:.0}N delivered {}",
                 rr.round,
                 rr.p,
                 rr.q,
@@ -61,7 +61,8 @@ pub fn run(a: &[String], flags: &Flags) {
                 rr.feasible,
                 rr.failure,
                 rr.grasp_depth,
-                rr.approach_force
+                rr.approach_force,
+                rr.delivered
             );
         }
     }

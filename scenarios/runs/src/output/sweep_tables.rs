@@ -118,6 +118,8 @@ table! {
         failure: &'static str [""] = r.failure.name(),
         /// the objects in the hand after the hold, by their index in the scene (0 .. n_objects); `q` of them
         held: Vec<u32> [""] = r.held.clone(),
+        /// of `held`, those over the floor of the bin the round carried them to (the target, or the source when returning) once the hand let go and went home: `q` less what fell in the transfer; 0 for OPO, which carries nothing
+        delivered: u32 [""] = r.delivered,
         /// the TCP's height when the approach ended (compare the planned `z`)
         grasp_depth: f64 ["m"] = r.grasp_depth,
         /// the largest upward force the objects put on the hand during the descent (what a wrist force sensor reads along the approach; with the default `limited` approach the arm holds once it passes the arm's `push_force`, so above it only for the step of impact)
@@ -281,6 +283,8 @@ table! {
         failure_dropped_in_hold: u32 [""],
         /// rounds that failed `extra_objects`
         failure_extra_objects: u32 [""],
+        /// objects held after an APT or PTA round's hold that did not reach the bin it carried them to (`rounds.q` less `rounds.delivered`), every round
+        dropped_in_transfer: u64 [""],
         /// why the cell was skipped (empty when it ran)
         skip_reason: String [""],
     }

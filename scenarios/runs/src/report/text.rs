@@ -145,25 +145,31 @@ pub fn failure_table(summary: &Summary) -> String {
     }
     let with_settings = summary.sweep.has_variants();
     let mut s = String::from(
-        "### Why rounds missed\n\nRounds of each cell by how they ended (the `failure` column of `rounds`; every round, returning ones included).\n\n",
+        "### Why rounds missed\n\nRounds of each cell by how they ended (the `failure` column of `rounds`; every round, returning ones included), and the objects the cell's APT and PTA rounds held after the hold but dropped in the transfer (`dropped_in_transfer`).\n\n",
     );
     let names: Vec<&str> = RoundFailure::ALL.iter().map(|f| f.name()).collect();
-    let _ = writeln!(s, "| protocol | hand | object | scenario | target |{} rounds | {} |", if with_settings { " settings |" } else { "" }, names.join(" | "));
-    let _ = writeln!(s, "|---|---|---|---|---|{}---|{}", if with_settings { "---|" } else { "" }, "---|".repeat(names.len()));
+    let _ = writeln!(
+        s,
+        "| protocol | hand | object | scenario | target |{} rounds | {} | dropped_in_transfer |",
+        if with_settings { " settings |" } else { "" },
+        names.join(" | ")
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|{}---|{}---|", if with_settings { "---|" } else { "" }, "---|".repeat(names.len()));
     for c in cells {
         let k = &c.cell.key;
         let settings = if with_settings { format!(" {} |", c.cell.settings_text()) } else { String::new() };
         let counts: Vec<String> = c.failures.iter().map(|n| n.to_string()).collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} |{settings} {} | {} |",
+            "| {} | {} | {} | {} | {} |{settings} {} | {} | {} |",
             k.protocol.name(),
             k.hand,
             k.object,
             k.scenario.name(),
             k.target,
             c.failures.iter().sum::<u64>(),
-            counts.join(" | ")
+            counts.join(" | "),
+            c.dropped_in_transfer
         );
     }
     s.push('\n');

@@ -124,6 +124,9 @@ pub fn fake_record(spec: &TrialSpec, label: &'static str, rounds: &mut Vec<Round
                 std::cmp::Ordering::Less => RoundFailure::TooFew,
             },
             held: (0..q).collect(),
+            // a carried round drops one of its objects in the transfer when it grasped right of
+            // the bin's middle
+            delivered: if transfer { q - (q > 0 && x > 0.05) as u32 } else { 0 },
             grasp_depth: z,
             approach_force: 0.0,
             descents: 1,

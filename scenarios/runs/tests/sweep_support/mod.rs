@@ -108,6 +108,7 @@ impl TrialRunner for SeedRunner {
                 pushes: 0,
                 returning: false,
                 failure: RoundFailure::None,
+                delivered: 0,
                 held: Vec::new(),
                 grasp_depth: 0.05,
                 approach_force: 0.0,
