@@ -237,6 +237,13 @@ fn push_moves(world: &mut TrialWorld, env: &HandEnvelope, pushes: &[Push]) -> Re
     Ok(())
 }
 
+/// The spread a spreading hand opens to when it lets go [rad]: the lab's pre-grasp spread
+/// (`strategies::BARRETT_PAPER_SPREAD`, the three fingers 120 degrees apart). A ball that a
+/// pile grasp had squeezed between fingers 1 and 2 at spread 0 stayed wedged there, pressed
+/// with 6-8 N, while the fingers opened; it rode 11 cm sideways with them and fell outside the
+/// target bin (`probe trial barrett_bh8 sphere_m_s pile apt 5 10`, traced through the release).
+const RELEASE_SPREAD: f32 = crate::strategies::BARRETT_PAPER_SPREAD;
+
 /// Moves what the hand holds over `to` (a bin centre at rim height `rim`), releases it, waits
 /// for it to drop, and returns to `home`. Returns the transfer time (move, release, return).
 ///
@@ -251,6 +258,11 @@ pub fn transfer(world: &mut TrialWorld, to: glam::Vec2, rim: f32, home: Vec3) ->
     let yaw = world.tcp_yaw();
     world.move_tcp(over, yaw)?;
     world.hand.release();
+    // fingers 1 and 2 side by side (the Barrett at spread 0) can keep an object wedged between
+    // them, which opening does not free: they spread apart as they open
+    if world.shared.envelope.spreads {
+        world.hand.set_spread(RELEASE_SPREAD)?;
+    }
     world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
     // let the released objects land
     let t = world.time();
