@@ -68,6 +68,9 @@ pub struct Summary {
     /// trials found in the dataset
     pub finished: u64,
     pub cells: Vec<CellSummary>,
+    /// rounds written before the rounds table had `delivered` (mogbench before bf606e6): what
+    /// they dropped in the transfer is not in `dropped_in_transfer`
+    pub rounds_without_delivered: u64,
 }
 
 impl Summary {
@@ -90,8 +93,9 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
     for part in dataset::all_trial_parts(dir)? {
         finished += accumulate(&part, &plan, &mut accs)?;
     }
+    let mut rounds_without_delivered = 0;
     for part in dataset::all_parts(dir, "rounds")? {
-        count_rounds(&part, &plan, &mut accs)?;
+        rounds_without_delivered += count_rounds(&part, &plan, &mut accs)?;
     }
     let skipped: BTreeMap<&str, &str> = manifest.skipped.iter().map(|s| (s.cell.as_str(), s.reason.as_str())).collect();
 
@@ -132,7 +136,7 @@ pub fn summarise(dir: &Path) -> Result<Summary, SweepError> {
             }
         })
         .collect();
-    Ok(Summary { sweep, manifest, finished, cells })
+    Ok(Summary { sweep, manifest, finished, cells, rounds_without_delivered })
 }
 
 /// The `trials` columns the summary reads, with the types it reads them as: a test holds them
@@ -215,17 +219,26 @@ fn accumulate(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, Swe
 }
 
 /// Adds one rounds part's failure modes, and what its carried rounds dropped on the way, to
-/// the accumulators.
-fn count_rounds(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<(), SweepError> {
+/// the accumulators; gives the rounds of a part written before `delivered` was (their drops
+/// cannot be counted).
+fn count_rounds(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, SweepError> {
     let bad = |e: &dyn std::fmt::Display| SweepError::output(format!("cannot read '{}': {e}", path.display()));
     let file = File::open(path).map_err(|e| bad(&e))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| bad(&e))?;
     let mask = ProjectionMask::columns(builder.parquet_schema(), ROUND_COLUMNS_READ.map(|(name, _)| name));
+    let mut without_delivered = 0;
     for batch in builder.with_projection(mask).build().map_err(|e| bad(&e))? {
         let b = batch.map_err(|e| bad(&e))?;
         let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
         let failure = col::<StringArray>(&b, "failure").map_err(|e| bad(&e))?;
-        let (q, delivered) = (col::<UInt32Array>(&b, "q").map_err(|e| bad(&e))?, col::<UInt32Array>(&b, "delivered").map_err(|e| bad(&e))?);
+        let q = col::<UInt32Array>(&b, "q").map_err(|e| bad(&e))?;
+        let delivered = match b.column_by_name("delivered") {
+            None => {
+                without_delivered += b.num_rows() as u64;
+                None
+            }
+            Some(_) => Some(col::<UInt32Array>(&b, "delivered").map_err(|e| bad(&e))?),
+        };
         for i in 0..b.num_rows() {
             let f = RoundFailure::from_name(failure.value(i)).ok_or_else(|| bad(&format!("unknown failure '{}'", failure.value(i))))?;
             let cell = (ids.value(i) / TRIAL_ID_STRIDE) as usize;
@@ -233,12 +246,12 @@ fn count_rounds(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<(), Sw
                 return Err(bad(&format!("round of trial {} is not of the sweep in this directory", ids.value(i))));
             };
             a.failures[f as usize] += 1;
-            if c.key.protocol != Protocol::Opo {
+            if let (Some(delivered), true) = (delivered, c.key.protocol != Protocol::Opo) {
                 a.dropped_in_transfer += q.value(i).saturating_sub(delivered.value(i)) as u64;
             }
         }
     }
-    Ok(())
+    Ok(without_delivered)
 }
 
 fn col<'b, A: 'static>(batch: &'b RecordBatch, name: &str) -> Result<&'b A, String> {

@@ -439,3 +439,41 @@ fn the_baselines_apt_sweep_is_the_presets_apt_cells_for_cubes_and_spheres() {
     assert_eq!(targets(&part, Protocol::Apt), targets(&preset, Protocol::Apt));
     assert!(part.protocols.iter().all(|p| p.kind == Protocol::Apt), "{:?}", part.protocols);
 }
+
+/// Results written before the rounds table had `delivered` still summarise: their drops in the
+/// transfer are not counted, and the report says how many rounds that leaves out. The fake
+/// runner's rounds parts, rewritten without the column, stand for such a directory.
+#[test]
+fn rounds_written_before_delivered_still_summarise_and_are_flagged() {
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    use parquet::arrow::ArrowWriter;
+
+    let out = scratch("before-delivered");
+    run(&out, options(&out, 2));
+    let fresh = runs::summary::summarise(&out).unwrap();
+    assert!(fresh.rounds_without_delivered == 0 && fresh.cells.iter().any(|c| c.dropped_in_transfer > 0));
+    let mut rounds = 0;
+    for part in dataset::all_parts(&out, "rounds").unwrap() {
+        let reader = ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&part).unwrap()).unwrap();
+        let metadata = reader.metadata().file_metadata().key_value_metadata().cloned();
+        let batches: Vec<_> = reader.build().unwrap().map(|b| b.unwrap()).collect();
+        let keep: Vec<usize> = (0..batches[0].num_columns()).filter(|&i| batches[0].schema().field(i).name() != "delivered").collect();
+        let old: Vec<_> = batches.iter().map(|b| b.project(&keep).unwrap()).collect();
+        let props = parquet::file::properties::WriterProperties::builder().set_key_value_metadata(metadata).build();
+        let mut w = ArrowWriter::try_new(std::fs::File::create(&part).unwrap(), old[0].schema(), Some(props)).unwrap();
+        for b in &old {
+            rounds += b.num_rows() as u64;
+            w.write(b).unwrap();
+        }
+        w.close().unwrap();
+    }
+    let old = runs::summary::summarise(&out).unwrap();
+    assert_eq!(old.rounds_without_delivered, rounds);
+    assert!(old.cells.iter().all(|c| c.dropped_in_transfer == 0));
+    // everything else is as it was
+    for (a, b) in fresh.cells.iter().zip(&old.cells) {
+        assert_eq!((&a.metrics, a.failures), (&b.metrics, b.failures), "{}", a.cell.key_text());
+    }
+    let warnings = runs::report::warnings(&old);
+    assert!(warnings.iter().any(|w| w.starts_with(&format!("{rounds} rounds were written before the rounds table had `delivered`"))), "{warnings:#?}");
+}

@@ -51,7 +51,7 @@ pub fn page(summary: &Summary, git_revision: &str, scenarios: &[ScenarioFigures]
     s.push_str("</table>\n");
     let warnings = super::warnings(summary);
     if !warnings.is_empty() {
-        s.push_str("<p class=\"warn\">Trials left out of the metrics shrink N and can bias them:</p><ul>\n");
+        s.push_str("<p class=\"warn\">Warnings:</p><ul>\n");
         for w in &warnings {
             let _ = writeln!(s, "<li>{}</li>", escape(w));
         }

@@ -94,11 +94,17 @@ pub fn warnings(summary: &Summary) -> Vec<String> {
             cell = format!("{cell} ({})", c.cell.settings_text());
         }
         out.push(format!(
-            "{cell}: {} of {} trials left out of the metrics ({:.1} %: {}); the trials table's `message` column says why",
+            "{cell}: {} of {} trials left out of the metrics ({:.1} %: {}), which shrinks N and can bias them; the trials table's `message` column says why",
             left_out,
             c.n_trials,
             100.0 * left_out as f64 / c.n_trials as f64,
             what.join(", ")
+        ));
+    }
+    if summary.rounds_without_delivered > 0 {
+        out.push(format!(
+            "{} rounds were written before the rounds table had `delivered` (mogbench before bf606e6): what they dropped in the transfer is not counted in `dropped_in_transfer`",
+            summary.rounds_without_delivered
         ));
     }
     out
@@ -123,7 +129,7 @@ pub fn markdown(summary: &Summary, dir: &Path) -> String {
     }
     let warnings = warnings(summary);
     if !warnings.is_empty() {
-        let _ = writeln!(s, "\n**Warnings**: trials left out of the metrics shrink N and can bias them:\n");
+        let _ = writeln!(s, "\n**Warnings**:\n");
         for w in &warnings {
             let _ = writeln!(s, "- {w}");
         }
