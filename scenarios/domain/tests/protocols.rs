@@ -20,11 +20,16 @@ fn spec(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target
     }
 }
 
-/// A single pick of cube_m_s from a 6-cube surface, with further settings.
-fn sparse_pick(hand: &str, trial: u32, more: &[SettingValue]) -> TrialSpec {
-    let mut s = spec(hand, "cube_m_s", Scenario::Surface, Protocol::Opo, 1, trial);
+/// A trial of cube_m_s from a 6-cube surface, with further settings.
+fn on_six_cubes(hand: &str, protocol: Protocol, target: u32, trial: u32, more: &[SettingValue]) -> TrialSpec {
+    let mut s = spec(hand, "cube_m_s", Scenario::Surface, protocol, target, trial);
     s.params = TrialParams::of(&[&[SettingValue::NObjects(6)], more].concat());
     s
+}
+
+/// A single pick of cube_m_s from a 6-cube surface, with further settings.
+fn sparse_pick(hand: &str, trial: u32, more: &[SettingValue]) -> TrialSpec {
+    on_six_cubes(hand, Protocol::Opo, 1, trial, more)
 }
 
 fn run(ctx: &TrialContext, s: &TrialSpec) -> TrialRecord {
@@ -103,9 +108,7 @@ fn pta_ends_with_the_source_empty_or_says_why() {
 fn cubes_carried_to_the_target_bin_all_count_as_delivered() {
     let ctx = TrialContext::new();
     for trial in 0..4 {
-        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, trial);
-        s.params = TrialParams::of(&[SettingValue::NObjects(6)]);
-        let r = run(&ctx, &s);
+        let r = run(&ctx, &on_six_cubes("robotiq_2f85", Protocol::Pta, 0, trial, &[]));
         let held: u32 = r.round_records.iter().map(|round| round.q).sum();
         assert_eq!(r.q + r.lost, held.min(6), "trial {trial}: {held} carried, {} delivered, {} lost", r.q, r.lost);
         assert_eq!(r.lost, 0, "trial {trial}: {r:?}");
@@ -567,9 +570,7 @@ fn a_trial_that_cannot_be_set_up_says_why_and_is_left_out_of_the_metrics() {
 fn a_carried_round_records_what_it_delivered() {
     let ctx = TrialContext::new();
     for trial in 0..3 {
-        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Apt, 3, trial);
-        s.params = TrialParams::of(&[SettingValue::NObjects(6)]);
-        let r = run(&ctx, &s);
+        let r = run(&ctx, &on_six_cubes("robotiq_2f85", Protocol::Apt, 3, trial, &[]));
         assert_eq!(r.status, TrialStatus::Ok, "trial {trial}: {:?}", r.message);
         assert!(r.round_records.iter().all(|round| round.delivered <= round.q), "trial {trial}: {:?}", r.round_records);
         let delivered: u32 = r.round_records.iter().filter(|round| !round.returning).map(|round| round.delivered).sum();

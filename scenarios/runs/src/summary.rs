@@ -37,6 +37,7 @@ struct CellAcc {
     statuses: StatusCounts,
     /// rounds per failure mode, in `RoundFailure::ALL` order
     failures: [u64; RoundFailure::COUNT],
+    /// objects the carried rounds held after the hold and did not deliver
     dropped_in_transfer: u64,
 }
 
@@ -232,13 +233,10 @@ fn count_rounds(path: &Path, plan: &Plan, accs: &mut [CellAcc]) -> Result<u64, S
         let ids = col::<UInt64Array>(&b, "trial_id").map_err(|e| bad(&e))?;
         let failure = col::<StringArray>(&b, "failure").map_err(|e| bad(&e))?;
         let q = col::<UInt32Array>(&b, "q").map_err(|e| bad(&e))?;
-        let delivered = match b.column_by_name("delivered") {
-            None => {
-                without_delivered += b.num_rows() as u64;
-                None
-            }
-            Some(_) => Some(col::<UInt32Array>(&b, "delivered").map_err(|e| bad(&e))?),
-        };
+        let delivered = b.column_by_name("delivered").map(|_| col::<UInt32Array>(&b, "delivered").map_err(|e| bad(&e))).transpose()?;
+        if delivered.is_none() {
+            without_delivered += b.num_rows() as u64;
+        }
         for i in 0..b.num_rows() {
             let f = RoundFailure::from_name(failure.value(i)).ok_or_else(|| bad(&format!("unknown failure '{}'", failure.value(i))))?;
             let cell = (ids.value(i) / TRIAL_ID_STRIDE) as usize;
