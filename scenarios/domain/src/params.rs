@@ -50,6 +50,9 @@ pub struct TrialParams {
     pub approach: Option<Approach>,
     /// most descents of one round
     pub approach_tries: Option<u32>,
+    /// whether a single pick whose open hand would strike a wall drags its object off the walls
+    /// first (default true)
+    pub wall_drags: Option<bool>,
     /// perturb each executed grasp for datasets (`strategies::Explore`)
     pub explore: Option<bool>,
     /// exploration's standard deviation of the grasp position [m]
@@ -136,6 +139,9 @@ pub enum Setting {
     /// most descents of one round: a descent stopped short of its depth backs off, and the
     /// strategy plans again from a new look away from where it was stopped
     ApproachTries,
+    /// whether a single pick whose open hand would strike a bin wall first drags its object
+    /// off the walls: true or false
+    WallDrags,
     /// perturb every executed grasp (datasets): true or false
     Explore,
     /// exploration's standard deviation of the grasp position in x and y [m]
@@ -147,7 +153,7 @@ pub enum Setting {
 }
 
 impl Setting {
-    pub const ALL: [Setting; 20] = [
+    pub const ALL: [Setting; 21] = [
         Setting::Friction,
         Setting::Density,
         Setting::Restitution,
@@ -164,6 +170,7 @@ impl Setting {
         Setting::BinWallHeight,
         Setting::Approach,
         Setting::ApproachTries,
+        Setting::WallDrags,
         Setting::Explore,
         Setting::ExplorePosition,
         Setting::ExploreYaw,
@@ -188,6 +195,7 @@ impl Setting {
             Setting::BinWallHeight => "bin_wall_height",
             Setting::Approach => "approach",
             Setting::ApproachTries => "approach_tries",
+            Setting::WallDrags => "wall_drags",
             Setting::Explore => "explore",
             Setting::ExplorePosition => "explore_position",
             Setting::ExploreYaw => "explore_yaw",
@@ -240,6 +248,9 @@ impl Setting {
             Setting::ApproachTries => {
                 "most descents of one round, an integer from 1 to 100 (default 3): a descent the objects stop short of its depth backs off to its start, looks again and comes down where the strategy now plans, away from where it was stopped, all timed in t_approach; 1: one descent, the hand closes where it was stopped (rounds: descents)"
             }
+            Setting::WallDrags => {
+                "true (default): a single pick whose open hand would strike a bin wall first drags its object off the walls, the hand coming down on its top with the arm's guard_force and sliding it in force mode to where a grasp clears them (rounds: pushes 1, timed in t_approach); false: it grasps by the walls as planned"
+            }
             Setting::Explore => {
                 "true: every executed grasp is the plan with Gaussian errors on its x, y, yaw and opening, seeded per round, so datasets hold failures too (default false; rounds keep the plan in plan_x .. plan_aperture)"
             }
@@ -270,6 +281,7 @@ pub enum SettingValue {
     BinWallHeight(f64),
     Approach(Approach),
     ApproachTries(u32),
+    WallDrags(bool),
     Explore(bool),
     ExplorePosition(f64),
     ExploreYaw(f64),
@@ -295,6 +307,7 @@ impl SettingValue {
             SettingValue::BinWallHeight(_) => Setting::BinWallHeight,
             SettingValue::Approach(_) => Setting::Approach,
             SettingValue::ApproachTries(_) => Setting::ApproachTries,
+            SettingValue::WallDrags(_) => Setting::WallDrags,
             SettingValue::Explore(_) => Setting::Explore,
             SettingValue::ExplorePosition(_) => Setting::ExplorePosition,
             SettingValue::ExploreYaw(_) => Setting::ExploreYaw,
@@ -318,7 +331,12 @@ impl SettingValue {
             | SettingValue::ExploreYaw(x)
             | SettingValue::ExploreOpening(x) => Some(x),
             SettingValue::NObjects(n) | SettingValue::RoundLimit(n) | SettingValue::ApproachTries(n) => Some(n as f64),
-            SettingValue::Counting(_) | SettingValue::Observation(_) | SettingValue::Strategy(_) | SettingValue::Approach(_) | SettingValue::Explore(_) => None,
+            SettingValue::Counting(_)
+            | SettingValue::Observation(_)
+            | SettingValue::Strategy(_)
+            | SettingValue::Approach(_)
+            | SettingValue::WallDrags(_)
+            | SettingValue::Explore(_) => None,
         }
     }
 
@@ -330,7 +348,7 @@ impl SettingValue {
             SettingValue::Observation(w) => w.name().to_string(),
             SettingValue::Strategy(w) => w.name().to_string(),
             SettingValue::Approach(w) => w.name().to_string(),
-            SettingValue::Explore(on) => on.to_string(),
+            SettingValue::WallDrags(on) | SettingValue::Explore(on) => on.to_string(),
             numeric => numeric.number().map(|x| x.to_string()).unwrap_or_default(),
         }
     }
@@ -362,6 +380,7 @@ impl TrialParams {
             SettingValue::PaperSpread(x) => self.paper_spread = Some(x),
             SettingValue::Approach(w) => self.approach = Some(w),
             SettingValue::ApproachTries(n) => self.approach_tries = Some(n),
+            SettingValue::WallDrags(on) => self.wall_drags = Some(on),
             SettingValue::Explore(on) => self.explore = Some(on),
             SettingValue::ExplorePosition(x) => self.explore_position = Some(x),
             SettingValue::ExploreYaw(x) => self.explore_yaw = Some(x),
@@ -390,6 +409,7 @@ impl TrialParams {
             s.bin_wall_height.map(SettingValue::BinWallHeight),
             self.approach.map(SettingValue::Approach),
             self.approach_tries.map(SettingValue::ApproachTries),
+            self.wall_drags.map(SettingValue::WallDrags),
             self.explore.map(SettingValue::Explore),
             self.explore_position.map(SettingValue::ExplorePosition),
             self.explore_yaw.map(SettingValue::ExploreYaw),
@@ -431,6 +451,7 @@ mod tests {
             SettingValue::BinWallHeight(0.12),
             SettingValue::Approach(Approach::Guarded),
             SettingValue::ApproachTries(2),
+            SettingValue::WallDrags(false),
             SettingValue::Explore(true),
             SettingValue::ExplorePosition(0.004),
             SettingValue::ExploreYaw(0.2),

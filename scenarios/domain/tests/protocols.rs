@@ -604,3 +604,32 @@ fn the_barrett_lets_go_of_a_ball_wedged_between_fingers_1_and_2() {
     }
     assert!(held >= 20 && held - delivered <= 1, "{delivered} of the {held} balls held reached the target bin");
 }
+
+/// A single pick whose open hand would strike a bin wall drags its object off the walls
+/// first. The Barrett's APT 10 from the default 12-cube surfaces, 4 trials: with the drags
+/// every trial delivers its 10, in 42 rounds in all when written; without them
+/// (`wall_drags = false`) three of the four end at the round limit, trying again and again
+/// the last cubes, left by the walls where its open fingers (they reach 82 mm along the
+/// closing axis past a cube's centre) do not fit.
+#[test]
+fn the_barrett_drags_cubes_off_the_walls_before_picking_them() {
+    let ctx = TrialContext::new();
+    let trials = |more: &[SettingValue]| -> Vec<TrialRecord> {
+        (0..4)
+            .map(|t| {
+                let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Apt, 10, t);
+                s.params = TrialParams::of(more);
+                run(&ctx, &s)
+            })
+            .collect()
+    };
+    let dragging = trials(&[]);
+    let rounds: u32 = dragging.iter().map(|r| r.rounds).sum();
+    let drags = dragging.iter().flat_map(|r| &r.round_records).filter(|round| round.pushes > 0).count();
+    let statuses: Vec<_> = dragging.iter().map(|r| (r.status, r.rounds)).collect();
+    assert!(dragging.iter().all(|r| r.success) && rounds <= 48 && drags > 0, "with drags: {statuses:?}, {drags} rounds dragged");
+    let planned = trials(&[SettingValue::WallDrags(false)]);
+    assert!(planned.iter().flat_map(|r| &r.round_records).all(|round| round.pushes == 0));
+    let succeeded = planned.iter().filter(|r| r.success).count();
+    assert!(succeeded <= 2, "without drags {succeeded} of 4 trials succeeded");
+}

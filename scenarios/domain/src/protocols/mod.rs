@@ -65,6 +65,8 @@ pub struct TrialSettings {
     pub approach: Approach,
     /// most descents of one round
     pub approach_tries: u32,
+    /// whether plans keep their drags (`Push::press`; the `wall_drags` setting, default true)
+    pub wall_drags: bool,
     /// the errors put on every executed grasp (`explore = true`); `None`: the plan as it is
     pub explore: Option<strategies::Explore>,
 }
@@ -117,12 +119,22 @@ impl Default for TrialSettings {
             paper_spread: strategies::BARRETT_PAPER_SPREAD,
             approach: Approach::Limited,
             approach_tries: APPROACH_TRIES,
+            wall_drags: true,
             explore: None,
         }
     }
 }
 
 impl TrialSettings {
+    /// `plan` as these settings let it run: without its drags when `wall_drags` is off.
+    pub fn kept(&self, plan: strategies::GraspPlan) -> strategies::GraspPlan {
+        if self.wall_drags || plan.pushes.as_slice().iter().all(|push| !push.press) {
+            return plan;
+        }
+        let pushes: Vec<strategies::Push> = plan.pushes.as_slice().iter().copied().filter(|push| !push.press).collect();
+        strategies::GraspPlan { pushes: strategies::Pushes::of(&pushes).expect("fewer pushes than before"), ..plan }
+    }
+
     /// The strategy a round aiming at `p` uses under these settings.
     pub fn strategy_for(&self, env: &strategies::HandEnvelope, p: u32) -> Box<dyn Strategy> {
         if let Some(planner) = &self.planner {
@@ -165,6 +177,9 @@ impl TrialSettings {
         }
         if let Some(tries) = params.approach_tries {
             self.approach_tries = tries;
+        }
+        if let Some(on) = params.wall_drags {
+            self.wall_drags = on;
         }
         if params.explore == Some(true) {
             let d = strategies::Explore::default();
@@ -411,7 +426,7 @@ fn plan_round(
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
     let observation = observe_round(world, from_target, avoid, settings, rng);
-    world.plan(strategy, &observation, env, p)
+    world.plan(strategy, &observation, env, p).map(|plan| settings.kept(plan))
 }
 
 fn run_opo(
@@ -546,7 +561,7 @@ fn choose_round(
     let observation = observe_round(world, from_target, missed, settings, rng);
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
-        let plan = world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p);
+        let plan = world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p).map(|plan| settings.kept(plan));
         match plan {
             Some(plan) if plan.feasible || !plan.pushes.is_empty() => return Some((p, plan)),
             Some(plan) if p == 1 => fallback = Some((1, plan)),

@@ -477,6 +477,12 @@ pub struct Push {
     pub to: Vec3,
     /// [rad]
     pub yaw: f32,
+    /// whether the stroke drags the object under `from` rather than pushing one beside it: the
+    /// hand (an aperture hand with its fingertips together) comes down on its top pressing with
+    /// the arm's `guard_force` (`from.z` the lowest the TCP goes) and keeps about that force on
+    /// it through the stroke, so the fingers' friction slides it along the floor (`topdown`'s
+    /// slide off the walls; off with the `wall_drags` setting)
+    pub press: bool,
 }
 
 /// Up to `Pushes::MOST` pushes, in order (SPEC 6: "push them together in three moves").
@@ -488,7 +494,7 @@ pub struct Pushes {
 
 impl Pushes {
     pub const MOST: usize = 3;
-    pub const NONE: Pushes = Pushes { moves: [Push { from: Vec3::ZERO, to: Vec3::ZERO, yaw: 0.0 }; Pushes::MOST], len: 0 };
+    pub const NONE: Pushes = Pushes { moves: [Push { from: Vec3::ZERO, to: Vec3::ZERO, yaw: 0.0, press: false }; Pushes::MOST], len: 0 };
 
     /// The pushes of `moves`; `None` when there are more than `MOST`.
     pub fn of(moves: &[Push]) -> Option<Pushes> {

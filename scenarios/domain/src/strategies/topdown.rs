@@ -48,7 +48,7 @@
 use engine::Vec3;
 use glam::Vec2;
 
-use super::{Crown, GraspPlan, HandEnvelope, Observation, ObservedObject, OpensBy, Pushes, Strategy};
+use super::{Crown, GraspPlan, HandEnvelope, Observation, ObservedObject, OpensBy, Push, Pushes, Strategy};
 use crate::hands::BaselineStrategy;
 use crate::trial::Scenario;
 
@@ -664,9 +664,80 @@ fn choices(n: usize, k: usize) -> Vec<Vec<usize>> {
     }
 }
 
-/// The best plan of the top-down grasp.
+/// The best plan of the top-down grasp; a single pick whose open fingers would strike a wall
+/// drags its object off the walls first (`slid_off_walls`).
 pub(super) fn best_plan(obs: &Observation, hand: &HandEnvelope, p: u32) -> Option<GraspPlan> {
-    best_plan_by(obs, hand, p, &candidates)
+    let plan = best_plan_by(obs, hand, p, &candidates)?;
+    Some(if p == 1 { slid_off_walls(obs, hand, plan) } else { plan })
+}
+
+/// the least and the most a drag slides an object off the walls [m]
+const SLIDE_LEAST: f32 = 0.003;
+const SLIDE_MOST: f32 = 0.12;
+/// how far inside the place where the open hand clears the walls a drag leaves its object [m]
+const SLIDE_MARGIN: f32 = 0.005;
+/// how far behind the object's middle a drag presses, in the object's reach along the slide
+const PRESS_BEHIND: f32 = 0.4;
+/// how far below the object's top the TCP may go as the hand comes down on it; the press
+/// holds on the top first [m]
+const PRESS_BELOW: f32 = 0.015;
+
+/// `plan`, a single pick, with a drag first when its open fingers would strike a wall: the
+/// hand, fingertips together, presses on its object's top and slides it to the nearest place where a grasp
+/// with the closing axis along x or along y clears every wall, as a robot does with an
+/// object wedged where its open hand does not fit (the Barrett's fingers, open, reach 82 mm
+/// along the closing axis past a 35 mm cube's centre, so no grasp of a cube within that of
+/// two walls clears them). The round looks again after the drag and plans the grasp from
+/// what it sees. The plan as it is when it clears the walls or no slide within `SLIDE_MOST`
+/// would.
+fn slid_off_walls(obs: &Observation, hand: &HandEnvelope, plan: GraspPlan) -> GraspPlan {
+    let at = plan.position.truncate();
+    if clear_of_walls(obs, hand, at, Vec2::from_angle(plan.yaw), plan.opening) {
+        return plan;
+    }
+    let nearest = obs.objects.iter().min_by(|a, b| a.position.truncate().distance_squared(at).total_cmp(&b.position.truncate().distance_squared(at)));
+    match nearest.and_then(|o| slide_off_walls(obs, hand, o, plan.opening)) {
+        Some(drag) => GraspPlan { pushes: Pushes::of(&[drag]).expect("one push"), ..plan },
+        None => plan,
+    }
+}
+
+/// The drag that slides `o` to the nearest place where the hand open to `opening` clears
+/// every wall with its closing axis along x or along y, `SLIDE_MARGIN` inside it; `None` when
+/// the slide would be shorter than `SLIDE_LEAST` or longer than `SLIDE_MOST`.
+fn slide_off_walls(obs: &Observation, hand: &HandEnvelope, o: &ObservedObject, opening: f32) -> Option<Push> {
+    let reach = 0.5 * opening + hand.outer_reach + SLIDE_MARGIN;
+    let side = hand.outer_half_width.max(hand.far_half_width) + SLIDE_MARGIN;
+    let at = o.position.truncate();
+    let goal = [Vec2::new(reach, side), Vec2::new(side, reach)]
+        .into_iter()
+        .filter_map(|inset| {
+            let (lo, hi) = (obs.floor_min + inset, obs.floor_max - inset);
+            lo.cmple(hi).all().then(|| at.clamp(lo, hi))
+        })
+        .min_by(|a, b| a.distance_squared(at).total_cmp(&b.distance_squared(at)))?;
+    let length = goal.distance(at);
+    if !(SLIDE_LEAST..=SLIDE_MOST).contains(&length) {
+        return None;
+    }
+    // the wrist keeps its turn: the hand drags alike whichever way it faces
+    let yaw = obs.tcp_yaw + hand.closing_yaw;
+    let slide = goal - at;
+    let (press, stroke) = match o.crown {
+        // a flat top pressed behind its middle: a cube dragged on a floor of its own friction
+        // (0.5) pressed at its middle stands at the edge of tipping over its leading edge
+        Crown::Flat => (at - slide.normalize() * PRESS_BEHIND * o.reach_along(slide.normalize()), slide),
+        // pressed on its top it rolls at half the hand's speed, across a ridge's line and every
+        // way on a dome; along its line a lying cylinder slides
+        Crown::Dome => (at, 2.0 * slide),
+        Crown::Ridge { along, .. } => (at, 2.0 * slide - along * slide.dot(along)),
+    };
+    // the fingertip that presses (the Barrett's finger 3, half the fingertips' closed
+    // aperture out along the closing axis) over the press point
+    let tip = Vec2::from_angle(yaw) * 0.5 * hand.aperture_offset;
+    let (lo, hi) = (obs.floor_min + Vec2::splat(SLIDE_MARGIN), obs.floor_max - Vec2::splat(SLIDE_MARGIN));
+    let z = o.top() - PRESS_BELOW;
+    Some(Push { from: (press - tip).extend(z), to: (press + stroke).clamp(lo, hi).extend(z) - tip.extend(0.0), yaw, press: true })
 }
 
 /// The best plan over every object as a seed, each with its p - 1 nearest neighbours, among
@@ -789,6 +860,28 @@ mod tests {
         let (c, s) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
         assert!((o.reach_along(Vec2::X) - (0.02 * c + 0.01 * s)).abs() < 1e-6);
         assert!((o.reach_along(Vec2::Y) - (0.02 * s + 0.01 * c)).abs() < 1e-6);
+    }
+
+    /// A cube in a corner of the bin, 12.5 mm from two walls: no open Barrett clears both, so
+    /// its single pick drags it off them first, to where the pick clears the walls; the same
+    /// cube in the middle of the floor, and the Robotiq in the corner (its pads reach 8 mm past
+    /// the opening), drag nothing.
+    #[test]
+    fn a_single_pick_drags_a_cube_out_of_a_corner_first() {
+        let corner = cube_at(0.12, -0.07, 0.0);
+        let plan = SinglePick.plan(&observation(vec![corner]), &barrett(), 1).unwrap();
+        let [drag] = plan.pushes.as_slice() else { panic!("one drag: {plan:?}") };
+        assert!(drag.press, "{drag:?}");
+        let stroke = (drag.to - drag.from).truncate();
+        assert!(stroke.x < -0.01 && stroke.y > 0.01, "off both walls: {stroke:?}");
+        // the cube where the stroke leaves it (a flat top slides with the hand)
+        let moved = cube_at(0.12 + stroke.x, -0.07 + stroke.y, 0.0);
+        let after = SinglePick.plan(&observation(vec![moved]), &barrett(), 1).unwrap();
+        assert!(after.pushes.is_empty() && after.feasible, "{after:?}");
+        let middle = SinglePick.plan(&observation(vec![cube_at(0.0, 0.0, 0.0)]), &barrett(), 1).unwrap();
+        assert!(middle.pushes.is_empty(), "{middle:?}");
+        let robotiq = SinglePick.plan(&observation(vec![corner]), &hand("robotiq_2f85"), 1).unwrap();
+        assert!(robotiq.pushes.is_empty() && robotiq.feasible, "{robotiq:?}");
     }
 
     #[test]

@@ -44,9 +44,10 @@ impl Flags {
             .map(|kv| {
                 let (name, value) = kv.split_once('=').expect("--set takes name=value pairs");
                 let setting = Setting::from_name(name).unwrap_or_else(|| panic!("--set: unknown setting '{name}'"));
-                let value = match (value.parse::<i64>(), value.parse::<f64>()) {
-                    (Ok(i), _) => toml::Value::Integer(i),
-                    (_, Ok(x)) => toml::Value::Float(x),
+                let value = match (value.parse::<i64>(), value.parse::<f64>(), value.parse::<bool>()) {
+                    (Ok(i), _, _) => toml::Value::Integer(i),
+                    (_, Ok(x), _) => toml::Value::Float(x),
+                    (_, _, Ok(on)) => toml::Value::Boolean(on),
                     _ => toml::Value::String(value.to_string()),
                 };
                 settings::parse(setting, &value).unwrap_or_else(|e| panic!("--set: {e}"))

@@ -40,8 +40,18 @@ pub fn run(a: &[String], flags: &Flags) {
             ok += 1;
         }
         println!(
-            "trial {trial}: status {} q {} success {} rounds {} t_opo {:.2} t_total {:.2} feasible {} steps {} wall {:.2}s strategy {}",
-            r.status, r.q, r.success, r.rounds, r.t_opo, r.t_total, r.feasible, r.sim_steps, r.wall_seconds, r.strategy
+            "trial {trial}: status {} q {} success {} rounds {} t_opo {:.2} t_total {:.2} feasible {} steps {} wall {:.2}s strategy {}{}",
+            r.status,
+            r.q,
+            r.success,
+            r.rounds,
+            r.t_opo,
+            r.t_total,
+            r.feasible,
+            r.sim_steps,
+            r.wall_seconds,
+            r.strategy,
+            if r.message.is_empty() { String::new() } else { format!(" message: {}", r.message) }
         );
         for rr in &r.round_records {
             println!(

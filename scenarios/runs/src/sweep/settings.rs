@@ -37,6 +37,10 @@ pub fn parse(setting: Setting, value: &toml::Value) -> Result<SettingValue, Stri
         toml::Value::Integer(i) => Err(format!("{name} = {i} must be between 1 and {most}")),
         _ => Err(format!("{name} must be an integer, not {}", value.type_str())),
     };
+    let boolean = || match value {
+        toml::Value::Boolean(on) => Ok(*on),
+        _ => Err(format!("{name} must be true or false, not {}", value.type_str())),
+    };
     match setting {
         Setting::Friction => positive().map(SettingValue::Friction),
         Setting::Density => positive().map(SettingValue::Density),
@@ -60,10 +64,8 @@ pub fn parse(setting: Setting, value: &toml::Value) -> Result<SettingValue, Stri
         Setting::Strategy => word::<StrategyChoice>(name, value).map(SettingValue::Strategy),
         Setting::Approach => word::<Approach>(name, value).map(SettingValue::Approach),
         Setting::ApproachTries => integer(100).map(SettingValue::ApproachTries),
-        Setting::Explore => match value {
-            toml::Value::Boolean(on) => Ok(SettingValue::Explore(*on)),
-            _ => Err(format!("{name} must be true or false, not {}", value.type_str())),
-        },
+        Setting::WallDrags => boolean().map(SettingValue::WallDrags),
+        Setting::Explore => boolean().map(SettingValue::Explore),
         Setting::ExplorePosition => at_least_zero().map(SettingValue::ExplorePosition),
         Setting::ExploreYaw => at_least_zero().map(SettingValue::ExploreYaw),
         Setting::ExploreOpening => at_least_zero().map(SettingValue::ExploreOpening),

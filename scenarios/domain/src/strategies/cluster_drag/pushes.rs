@@ -105,7 +105,7 @@ fn stroke(obs: &Observation, i: usize, goal: Vec2) -> Option<Push> {
     });
     let inside = [start, end].into_iter().all(|tcp| wall_overshoot(obs, OUTLINE, tcp, yaw) == 0.0);
     let z = object.position.z - object.half_extents.z + PUSH_HEIGHT;
-    (clear && inside).then(|| Push { from: start.extend(z), to: end.extend(z), yaw })
+    (clear && inside).then(|| Push { from: start.extend(z), to: end.extend(z), yaw, press: false })
 }
 
 /// The TCP frame's x axis in the world plane for fingers pointing at `yaw`.
