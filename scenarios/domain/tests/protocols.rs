@@ -20,11 +20,14 @@ fn spec(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target
     }
 }
 
+/// `spec` with settings.
+fn spec_with(hand: &str, object: &str, scenario: Scenario, protocol: Protocol, target: u32, trial: u32, settings: &[SettingValue]) -> TrialSpec {
+    TrialSpec { params: TrialParams::of(settings), ..spec(hand, object, scenario, protocol, target, trial) }
+}
+
 /// A trial of cube_m_s from a 6-cube surface, with further settings.
 fn on_six_cubes(hand: &str, protocol: Protocol, target: u32, trial: u32, more: &[SettingValue]) -> TrialSpec {
-    let mut s = spec(hand, "cube_m_s", Scenario::Surface, protocol, target, trial);
-    s.params = TrialParams::of(&[&[SettingValue::NObjects(6)], more].concat());
-    s
+    spec_with(hand, "cube_m_s", Scenario::Surface, protocol, target, trial, &[&[SettingValue::NObjects(6)], more].concat())
 }
 
 /// A single pick of cube_m_s from a 6-cube surface, with further settings.
@@ -88,11 +91,7 @@ fn apt_ends_with_exactly_the_target_delivered_or_says_why() {
 #[test]
 fn pta_ends_with_the_source_empty_or_says_why() {
     let ctx = TrialContext::new();
-    let s = {
-        let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
-        s.params = TrialParams::of(&[SettingValue::NObjects(4)]);
-        s
-    };
+    let s = spec_with("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0, &[SettingValue::NObjects(4)]);
     let r = run(&ctx, &s);
     assert_eq!(r.n_objects, 4);
     match r.status {
@@ -251,8 +250,7 @@ fn softhand_cages_objects_that_roll() {
 fn transfer_trials_record_the_hands_strategy() {
     let ctx = TrialContext::new();
     for (hand, expect) in [("softhand2", "cluster_drag"), ("robotiq_2f85", "topdown")] {
-        let mut s = spec(hand, "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
-        s.params = TrialParams::of(&[SettingValue::NObjects(3), SettingValue::RoundLimit(1)]);
+        let s = spec_with(hand, "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0, &[SettingValue::NObjects(3), SettingValue::RoundLimit(1)]);
         let r = run(&ctx, &s);
         assert_eq!(r.strategy, expect, "{hand}");
         assert!(r.rounds <= 1, "{hand}: {} rounds", r.rounds);
@@ -289,8 +287,7 @@ fn a_users_planner_plans_every_round_and_is_recorded() {
 
     let calls = Arc::new(AtomicU32::new(0));
     let ctx = TrialContext::new().with_planner(Mine { name: "mine", pick: true, calls: calls.clone() });
-    let mut s = spec("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0);
-    s.params = TrialParams::of(&[SettingValue::NObjects(3)]);
+    let s = spec_with("robotiq_2f85", "cube_m_s", Scenario::Surface, Protocol::Pta, 0, 0, &[SettingValue::NObjects(3)]);
     let r = run(&ctx, &s);
     assert_eq!(r.strategy, "mine");
     // every round asks for as many as remain, up to the Robotiq's two, then down to one
@@ -446,13 +443,7 @@ fn a_parallel_gripper_takes_more_pairs_from_a_pile_when_it_comes_down_again() {
     let ctx = TrialContext::new();
     for (object, gain) in [("cube_m_s", 6), ("cylin_m_s", 3)] {
         let held = |tries: &[SettingValue]| {
-            (0..40)
-                .filter(|&t| {
-                    let mut s = spec("robotiq_2f85", object, Scenario::Pile, Protocol::Opo, 2, t);
-                    s.params = TrialParams::of(tries);
-                    run(&ctx, &s).success
-                })
-                .count()
+            (0..40).filter(|&t| run(&ctx, &spec_with("robotiq_2f85", object, Scenario::Pile, Protocol::Opo, 2, t, tries)).success).count()
         };
         let (once, again) = (held(&[SettingValue::ApproachTries(1)]), held(&[]));
         assert!(again >= once + gain, "{object}: exactly two in {once} of 40 with one descent, {again} with three");
@@ -467,8 +458,7 @@ fn lone_cube(
 ) -> (scenarios::hands::HandParams, std::sync::Arc<scenarios::scenes::SettledScene>, scenarios::protocols::TrialModel) {
     let ctx = TrialContext::new();
     let params = scenarios::hands::HandParams::builtin(hand).unwrap();
-    let mut s = spec(hand, "cube_m_s", Scenario::Surface, protocol, 1, 0);
-    s.params = TrialParams::of(&[SettingValue::NObjects(1)]);
+    let s = spec_with(hand, "cube_m_s", Scenario::Surface, protocol, 1, 0, &[SettingValue::NObjects(1)]);
     let settings = ctx.settings(&s.params);
     let scene = ctx.scene(&s, &settings).unwrap();
     let model = scenarios::protocols::TrialModel::build(&scene, &params).unwrap();
@@ -615,13 +605,7 @@ fn the_barrett_lets_go_of_a_ball_wedged_between_fingers_1_and_2() {
 fn the_barrett_drags_cubes_off_the_walls_before_picking_them() {
     let ctx = TrialContext::new();
     let trials = |more: &[SettingValue]| -> Vec<TrialRecord> {
-        (0..4)
-            .map(|t| {
-                let mut s = spec("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Apt, 10, t);
-                s.params = TrialParams::of(more);
-                run(&ctx, &s)
-            })
-            .collect()
+        (0..4).map(|t| run(&ctx, &spec_with("barrett_bh8", "cube_m_s", Scenario::Surface, Protocol::Apt, 10, t, more))).collect()
     };
     let dragging = trials(&[]);
     let rounds: u32 = dragging.iter().map(|r| r.rounds).sum();

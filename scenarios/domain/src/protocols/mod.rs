@@ -128,11 +128,11 @@ impl Default for TrialSettings {
 impl TrialSettings {
     /// `plan` as these settings let it run: without its drags when `wall_drags` is off.
     pub fn kept(&self, plan: strategies::GraspPlan) -> strategies::GraspPlan {
-        if self.wall_drags || plan.pushes.as_slice().iter().all(|push| !push.press) {
+        if self.wall_drags {
             return plan;
         }
         let pushes: Vec<strategies::Push> = plan.pushes.as_slice().iter().copied().filter(|push| !push.press).collect();
-        strategies::GraspPlan { pushes: strategies::Pushes::of(&pushes).expect("fewer pushes than before"), ..plan }
+        strategies::GraspPlan { pushes: strategies::Pushes::of(&pushes).expect("no more pushes than before"), ..plan }
     }
 
     /// The strategy a round aiming at `p` uses under these settings.
@@ -426,7 +426,20 @@ fn plan_round(
     rng: &mut Rng,
 ) -> Option<strategies::GraspPlan> {
     let observation = observe_round(world, from_target, avoid, settings, rng);
-    world.plan(strategy, &observation, env, p).map(|plan| settings.kept(plan))
+    planned(world, strategy, &observation, env, p, settings)
+}
+
+/// `strategy`'s plan for `observation`, as the trial's settings let it run (`TrialSettings::kept`):
+/// every plan a round executes comes from here.
+fn planned(
+    world: &TrialWorld,
+    strategy: &dyn Strategy,
+    observation: &strategies::Observation,
+    env: &strategies::HandEnvelope,
+    p: u32,
+    settings: &TrialSettings,
+) -> Option<strategies::GraspPlan> {
+    world.plan(strategy, observation, env, p).map(|plan| settings.kept(plan))
 }
 
 fn run_opo(
@@ -561,7 +574,7 @@ fn choose_round(
     let observation = observe_round(world, from_target, missed, settings, rng);
     let mut fallback = None;
     for p in (1..=most.max(1)).rev() {
-        let plan = world.plan(settings.strategy_for(env, p).as_ref(), &observation, env, p).map(|plan| settings.kept(plan));
+        let plan = planned(world, settings.strategy_for(env, p).as_ref(), &observation, env, p, settings);
         match plan {
             Some(plan) if plan.feasible || !plan.pushes.is_empty() => return Some((p, plan)),
             Some(plan) if p == 1 => fallback = Some((1, plan)),

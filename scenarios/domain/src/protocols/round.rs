@@ -8,7 +8,7 @@ use engine::{BodyId, Vec3};
 
 use super::count::{held, touching_hand, Counting};
 use super::failure::RoundStages;
-use super::world::{Interrupt, Phase, TrialWorld};
+use super::world::{Interrupt, Phase, TrialWorld, PRESS_WAIT};
 use crate::hands::{Grip, Opening, SteppingRoutine};
 use crate::rng::Rng;
 use crate::strategies::{GraspPlan, HandEnvelope, OpensBy, Push, Pushes, DRAG_AFTER};
@@ -240,10 +240,14 @@ fn push_moves(world: &mut TrialWorld, env: &HandEnvelope, pushes: &[Push]) -> Re
     for (i, push) in pushes.iter().enumerate() {
         let yaw = push.yaw - env.closing_yaw;
         world.move_tcp(above(push.from), yaw)?;
-        if i == 0 && fingertips_together {
-            world.until_grip(OPEN_TIMEOUT, |g| g != Grip::Opening)?;
-        } else if i == 0 {
-            world.until_grip(CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))?;
+        if i == 0 {
+            // the hand's fingers done: together and still, or closed
+            let (timeout, done): (f64, fn(Grip) -> bool) = if fingertips_together {
+                (OPEN_TIMEOUT, |g| g != Grip::Opening)
+            } else {
+                (CLOSE_TIMEOUT, |g| matches!(g, Grip::Stalled | Grip::ClosedOnNothing))
+            };
+            world.until_grip(timeout, done)?;
         }
         if push.press {
             drag(world, push, yaw)?;
@@ -256,45 +260,19 @@ fn push_moves(world: &mut TrialWorld, env: &HandEnvelope, pushes: &[Push]) -> Re
     Ok(())
 }
 
-/// how long a drag's press holds before the stroke [s]
-const PRESS_HOLD: f64 = 0.3;
-/// how far a drag's stroke goes between two readings of the wrist's force [m]
-const DRAG_STEP: f32 = 0.002;
-/// how far a drag's press moves the TCP up or down on one reading [m]
-const PRESS_STEP: f32 = 0.0005;
-/// the deepest a drag presses below where its guard first stopped it [m]
-const PRESS_DEEPEST: f32 = 0.01;
-
 /// A drag (`Push::press`): the hand comes down on the object's top pressing with at most the
-/// arm's `guard_force` (the force-limited descent, held `PRESS_HOLD`), then moves along in
-/// steps of `DRAG_STEP`, pressing down a little more while the wrist reads less than half that
-/// force and easing off above twice it, as an arm in force mode keeps a set force on what it
-/// drags. Stopped by the guard and held still instead, the fingers' own give let the force fall
-/// from 10-30 N to under 2 N before the stroke began, and the fingertips slid over the object's
-/// top (`probe trial barrett_bh8 cube_m_s surface apt 10 1`, traced). A hand that meets nothing
-/// harder than the guard on the way down came down beside the object and does not stroke.
+/// arm's `guard_force` (the force-limited descent, held `PRESS_WAIT`), then strokes along in
+/// force mode at that force (`TrialWorld::stroke_pressing`). Stopped by the guard and held still
+/// instead, the fingers' own give let the force fall from 10-30 N to under 2 N before the
+/// stroke began, and the fingertips slid over the object's top (`probe trial barrett_bh8
+/// cube_m_s surface apt 10 1`, traced). A hand that meets nothing harder than the guard on the
+/// way down came down beside the object and does not stroke.
 fn drag(world: &mut TrialWorld, push: &Push, yaw: f32) -> Result<(), Interrupt> {
     let guard = world.shared.hand.params.guard_force();
-    let pressed = world.move_tcp_limited(push.from, yaw, guard, PRESS_HOLD)?;
-    if pressed <= guard {
-        // it came down beside the object, not on it: nothing to drag
+    if world.move_tcp_limited(push.from, yaw, guard, PRESS_WAIT)? <= guard {
         return Ok(());
     }
-    let start = world.hand.hand().tcp_pose(world.model(), &world.state).0;
-    let stroke = push.to.truncate() - start.truncate();
-    let steps = (stroke.length() / DRAG_STEP).ceil().max(1.0) as u32;
-    let mut z = start.z;
-    for k in 1..=steps {
-        let force = world.hand_object_force().z;
-        if force < 0.5 * guard {
-            z = (z - PRESS_STEP).max(start.z - PRESS_DEEPEST);
-        } else if force > 2.0 * guard {
-            z = (z + PRESS_STEP).min(start.z);
-        }
-        let at = start.truncate() + stroke * (k as f32 / steps as f32);
-        world.move_tcp_with(at.extend(z), yaw, Some(PUSH_SPEED))?;
-    }
-    Ok(())
+    world.stroke_pressing(push.to.truncate(), yaw, guard, PUSH_SPEED)
 }
 
 /// The spread a spreading hand opens to when it lets go [rad]: the lab's pre-grasp spread

@@ -158,8 +158,14 @@ pub enum Interrupt {
 /// give at once: a first version, which waited 0.3 or 1 s at a stretch, held the Robotiq's
 /// pairs from piles alike (neighbours jammed against others do not give at all). Backing off
 /// 2 or 5 mm before closing cost the Barrett 2 of 40 single picks on 12 cubes: its fingers
-/// then meet the cube higher still.
-const PRESS_WAIT: f64 = 0.3;
+/// then meet the cube higher still. A drag's press (`round::drag`) holds as long.
+pub(super) const PRESS_WAIT: f64 = 0.3;
+/// how far a stroke in force mode goes between two readings of the wrist's force [m]
+const PRESSED_STEP: f32 = 0.002;
+/// how far a stroke in force mode moves the TCP up or down on one reading [m]
+const PRESS_CORRECTION: f32 = 0.0005;
+/// the deepest a stroke in force mode presses below the height it started at [m]
+const PRESS_DEEPEST: f32 = 0.01;
 /// how far above the planned depth a descent that ended there was stopped by the objects [m]:
 /// well above the arm's path error, well below a finger landing on a neighbour (17-19 mm over
 /// 35 mm cubes)
@@ -327,13 +333,41 @@ impl<'a> TrialWorld<'a> {
             Approach::Direct => self.move_tcp_guarded(position, yaw, f32::INFINITY)?,
             Approach::Guarded => self.move_tcp_guarded(position, yaw, guard)?,
         };
-        let depth = self.hand.hand().tcp_pose(self.model(), &self.state).0.z;
+        let depth = self.tcp_position().z;
         let landed = match self.approach {
             // going straight down, which nothing stops: pushed back as hard as the guard
             Approach::Direct => force > guard,
             Approach::Limited | Approach::Guarded => depth > position.z + STOPPED_SHORT,
         };
         Ok(Descent { force, depth, landed })
+    }
+
+    /// Where the TCP stands now [m].
+    pub fn tcp_position(&self) -> Vec3 {
+        self.hand.hand().tcp_pose(self.model(), &self.state).0
+    }
+
+    /// A stroke in force mode, as an arm keeps a set force on what it drags: from where the TCP
+    /// stands along to `to` in the plane at no more than `speed` [m/s], in steps of
+    /// `PRESSED_STEP`, pressing `PRESS_CORRECTION` deeper on a step that starts with the wrist
+    /// reading less than half `force` [N] and easing off as much above twice it, between the
+    /// height it started at and `PRESS_DEEPEST` below.
+    pub fn stroke_pressing(&mut self, to: glam::Vec2, yaw: f32, force: f32, speed: f32) -> Result<(), Interrupt> {
+        let start = self.tcp_position();
+        let stroke = to - start.truncate();
+        let steps = (stroke.length() / PRESSED_STEP).ceil().max(1.0) as u32;
+        let mut z = start.z;
+        for k in 1..=steps {
+            let read = self.hand_object_force().z;
+            if read < 0.5 * force {
+                z = (z - PRESS_CORRECTION).max(start.z - PRESS_DEEPEST);
+            } else if read > 2.0 * force {
+                z = (z + PRESS_CORRECTION).min(start.z);
+            }
+            let at = start.truncate() + stroke * (k as f32 / steps as f32);
+            self.move_tcp_with(at.extend(z), yaw, Some(speed))?;
+        }
+        Ok(())
     }
 
     /// A force-limited descent: towards `position` at the arm's limits, pressing on what the
